@@ -1,0 +1,66 @@
+"""Time, injected.
+
+Every behaviour, backend and the executive read time from a :class:`Clock` passed in at
+construction, never from ``time`` directly. This is the only module that touches ``time``: tests
+swap in :class:`FakeClock` and tick whole trees, timeouts included, without sleeping.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol, runtime_checkable
+
+__all__ = ["Clock", "MonotonicClock", "FakeClock"]
+
+
+@runtime_checkable
+class Clock(Protocol):
+    """Seconds on a monotonic timeline, and a way to wait on it."""
+
+    def now(self) -> float:
+        """Seconds since an arbitrary origin; never goes backwards."""
+        ...
+
+    def sleep(self, seconds: float) -> None:
+        """Wait ``seconds`` on this clock (a fake clock just advances)."""
+        ...
+
+
+class MonotonicClock:
+    """Wall-clock time for running on a real robot or a real simulator."""
+
+    def now(self) -> float:
+        return time.monotonic()
+
+    def sleep(self, seconds: float) -> None:
+        if seconds > 0:
+            time.sleep(seconds)
+
+    def __repr__(self) -> str:
+        return "MonotonicClock()"
+
+
+class FakeClock:
+    """A clock that moves only when told: ``advance()`` in tests, or ``sleep()`` from the executive.
+
+    Used by the test-suite and by the mock and in-process sim backends, which have no physical
+    reason to wait: a plan of ten one-second moves "runs" in microseconds with identical logic.
+    """
+
+    def __init__(self, start: float = 0.0) -> None:
+        self._now = float(start)
+
+    def now(self) -> float:
+        return self._now
+
+    def advance(self, seconds: float) -> None:
+        if seconds < 0:
+            raise ValueError("a clock cannot go backwards")
+        self._now += seconds
+
+    def sleep(self, seconds: float) -> None:
+        if seconds > 0:
+            self._now += seconds
+
+    def __repr__(self) -> str:
+        return f"FakeClock(now={self._now:.3f})"

@@ -1,0 +1,59 @@
+"""Shared fixtures: a fake clock, a silent recording mock backend, and subprocess helpers."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from pupper_bt import FakeClock, MockBackend, load_config
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture
+def clock() -> FakeClock:
+    return FakeClock()
+
+
+@pytest.fixture
+def config():
+    return load_config()
+
+
+@pytest.fixture
+def lines() -> list[str]:
+    """What the mock backend printed, captured instead of printed."""
+    return []
+
+
+@pytest.fixture
+def backend(clock, lines) -> MockBackend:
+    return MockBackend(clock=clock, echo=lines.append)
+
+
+def subprocess_env(**extra: str) -> dict[str, str]:
+    """The environment for running the project as a user would: this checkout first on the path."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
+    env.setdefault("OLLAMA_URL", "http://127.0.0.1:9/api/generate")  # never a real server
+    env.update(extra)
+    return env
+
+
+def run_cli(*args: str, stdin: str | None = None, timeout: float = 60, cwd: Path | None = None,
+            env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    """``python -m pupper_bt.run ARGS`` in a subprocess, stdin closed unless given."""
+    return subprocess.run(
+        [sys.executable, "-m", "pupper_bt.run", *args],
+        input=stdin,
+        stdin=None if stdin is not None else subprocess.DEVNULL,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd or ROOT,
+        env=env or subprocess_env(),
+    )
