@@ -1,0 +1,133 @@
+"""The ROS 2 backend (``--backend ros2``): the lab's ``KarelPupper(mode="sim")``, and the real robot.
+
+Each command becomes the lab's mapping (DESIGN 3.3): a motion is a Twist on ``/cmd_vel`` kept up for
+its ``duration_s`` and then zeroed; SIT/STAND/WAVE are Strings on ``/pupper/high_level_command``;
+STOP is zero velocity plus ``STOP``. The same code drives the simulator (``python -m pupper_bt.sim``)
+and a real Pupper that listens on those topics; ``namespace`` picks one of several robots.
+
+rclpy is imported in :meth:`connect`, never at import time, and behaviours never see it. Nothing
+here blocks a tick: publishing is immediate and the re-publishing runs in the bridge's node thread.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from ..clock import Clock
+from ..commands import Command, CommandConfig, CommandSpec
+from ..errors import BackendError
+from ..ros2.bridge import PupperBridge
+from ..ros2.runtime import CMD_VEL_TOPIC, HIGH_LEVEL_TOPIC, normalise_namespace
+from .base import ActionState, BaseBackend, Progress
+
+__all__ = ["Ros2Backend", "DEFAULT_SUBSCRIBER_TIMEOUT_S"]
+
+log = logging.getLogger("pupper_bt")
+
+DEFAULT_SUBSCRIBER_TIMEOUT_S = 5.0
+
+
+class Ros2Backend(BaseBackend):
+    """Publishes validated commands to a ROS 2 robot or simulator.
+
+    ``connect()`` starts the node and waits up to ``subscriber_timeout_s`` for a ``/cmd_vel``
+    subscriber (BackendError naming the fix if none). ``close()`` zeroes the velocity, waits until
+    the robot has acknowledged it, and shuts rclpy down. Ctrl+C keeps working because rclpy runs
+    without its own signal handlers (see :mod:`pupper_bt.ros2.runtime`).
+    """
+
+    name = "ros2"
+
+    def __init__(
+        self,
+        *,
+        clock: Clock,
+        config: CommandConfig | None = None,
+        namespace: str = "",
+        subscriber_timeout_s: float = DEFAULT_SUBSCRIBER_TIMEOUT_S,
+        cmd_vel_topic: str = CMD_VEL_TOPIC,
+        high_level_topic: str = HIGH_LEVEL_TOPIC,
+        republish_hz: float = 20.0,
+        zero_repeats: int = 3,
+        node_name: str = "pupper_bt_bridge",
+    ) -> None:
+        super().__init__(clock=clock, config=config)
+        if subscriber_timeout_s <= 0:
+            raise BackendError("subscriber_timeout_s must be positive")
+        self.namespace = normalise_namespace(namespace)
+        self.subscriber_timeout_s = subscriber_timeout_s
+        self._bridge = PupperBridge(
+            clock=clock,
+            namespace=self.namespace,
+            node_name=node_name,
+            cmd_vel_topic=cmd_vel_topic,
+            high_level_topic=high_level_topic,
+            republish_hz=republish_hz,
+            zero_repeats=zero_repeats,
+        )
+
+    @property
+    def bridge(self) -> PupperBridge:
+        return self._bridge
+
+    def describe(self) -> dict[str, Any]:
+        """Where the commands went, for the CLI's report."""
+        return {
+            "cmd_vel_topic": self._bridge.cmd_vel_topic,
+            "high_level_topic": self._bridge.high_level_topic,
+            "twists_published": self._bridge.published_twists,
+            "high_level_published": list(self._bridge.published_high_level),
+        }
+
+    # -- contract ---------------------------------------------------------------------------
+    def connect(self) -> None:
+        """Start the bridge and make sure something listens on ``/cmd_vel``. Idempotent."""
+        if self._bridge.is_open:
+            return
+        try:
+            self._bridge.open()
+            self._bridge.wait_for_listener(self.subscriber_timeout_s)
+        except BaseException:  # a timeout or Ctrl+C while waiting: leave no node behind
+            self._bridge.close()
+            raise
+        log.info("ros2: connected, %d subscriber(s) on %s",
+                 self._bridge.listener_count(), self._bridge.cmd_vel_topic)
+
+    def poll(self, command: Command) -> Progress:
+        if self._active is not None and not self._bridge.alive:
+            return Progress(ActionState.FAILED, "the ROS 2 bridge stopped: restart the command")
+        active = self._active
+        if (active is not None and active.command == command and not active.done
+                and active.spec.kind == "motion" and self._bridge.listener_count() == 0):
+            return Progress(
+                ActionState.FAILED,
+                f"nothing listens on {self._bridge.cmd_vel_topic} any more: is the simulator "
+                f"or robot still running?",
+            )
+        return super().poll(command)
+
+    def close(self) -> None:
+        self._bridge.close()
+
+    # -- hooks ------------------------------------------------------------------------------
+    def _send_start(self, command: Command, spec: CommandSpec) -> None:
+        if not self._bridge.is_open:
+            raise BackendError(
+                "the ros2 backend is not connected: call connect() first (or use `with backend:`)"
+            )
+        if spec.kind == "motion":
+            started = self._active.started_at if self._active is not None else self._clock.now()
+            self._bridge.start_motion(
+                linear_x_mps=spec.linear_x_mps,
+                angular_z_radps=spec.angular_z_radps,
+                deadline_s=started + spec.duration_s,
+            )
+        elif spec.high_level:
+            self._bridge.send_high_level(spec.high_level)
+
+    def _send_end(self, command: Command, spec: CommandSpec) -> None:
+        self._bridge.end_motion()
+
+    def _send_stop(self) -> None:
+        self._bridge.stop()

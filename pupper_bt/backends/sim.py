@@ -1,0 +1,88 @@
+"""The in-process simulator backend (``--backend sim``): the shared kinematic model, no ROS.
+
+It runs :class:`~pupper_bt.kinematics.KinematicModel` on the injected clock, exactly as the ROS 2
+simulator node does, so a plan can be checked on any machine (and on a fake clock in tests) and
+the final pose compared with what the ROS simulator reports.
+"""
+
+from __future__ import annotations
+
+from ..clock import Clock
+from ..commands import Command, CommandConfig, CommandSpec
+from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
+from .base import BaseBackend, Progress
+
+__all__ = ["SimBackend"]
+
+
+class SimBackend(BaseBackend):
+    """Drives a :class:`KinematicModel` the way the ROS bridge drives the simulator node.
+
+    While a motion runs, every ``poll()`` re-sends its velocity (the bridge re-publishes its Twist;
+    without that the model's staleness rule would stop the robot after ``stale_after_s``). The
+    motion ends at exactly ``started + duration_s`` on the clock, however late the tick that sees
+    it, so the pose does not depend on the tick rate.
+    """
+
+    name = "sim"
+
+    def __init__(
+        self,
+        *,
+        clock: Clock,
+        config: CommandConfig | None = None,
+        stale_after_s: float = STALE_AFTER_S,
+    ) -> None:
+        super().__init__(clock=clock, config=config)
+        self._stale_after_s = stale_after_s
+        self._model: KinematicModel | None = None  # built on first use: constructors do nothing
+
+    @property
+    def model(self) -> KinematicModel:
+        if self._model is None:
+            self._model = KinematicModel(start_s=self._clock.now(), stale_after_s=self._stale_after_s)
+        return self._model
+
+    @property
+    def pose(self) -> Pose:
+        """The simulated robot now."""
+        return self.model.pose(self._clock.now())
+
+    def describe(self) -> dict:
+        """The final pose as plain data, for the CLI's report (``"pose"`` in ``--json``)."""
+        return self.pose.to_dict()
+
+    # -- contract ---------------------------------------------------------------------------
+    def poll(self, command: Command) -> Progress:
+        active = self._active
+        if active is not None and active.command == command and not active.done:
+            if active.spec.kind == "motion":
+                now = self._clock.now()
+                if now < active.started_at + active.spec.duration_s:
+                    self._velocity(active.spec, now)
+        return super().poll(command)
+
+    # -- hooks ------------------------------------------------------------------------------
+    def _velocity(self, spec: CommandSpec, now_s: float) -> None:
+        self.model.command_velocity(
+            linear_x_mps=spec.linear_x_mps, angular_z_radps=spec.angular_z_radps, now_s=now_s
+        )
+
+    def _send_start(self, command: Command, spec: CommandSpec) -> None:
+        now = self._clock.now()
+        if spec.kind == "motion":
+            self._velocity(spec, now)
+        elif spec.high_level:
+            self.model.high_level(spec.high_level, now_s=now)
+
+    def _send_end(self, command: Command, spec: CommandSpec) -> None:
+        active = self._active
+        end_s = self._clock.now()
+        if active is not None:
+            end_s = min(end_s, active.started_at + spec.duration_s)
+        self.model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=end_s)
+
+    def _send_stop(self) -> None:
+        now = self._clock.now()
+        self.model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=now)
+        self.model.high_level("STOP", now_s=now)
