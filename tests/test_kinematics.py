@@ -1,0 +1,186 @@
+"""The shared kinematic model, on explicit timestamps (a FakeClock's), no ROS."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pupper_bt.clock import FakeClock
+from pupper_bt.kinematics import STALE_AFTER_S, KinematicModel, Posture
+
+
+def drive(model: KinematicModel, clock: FakeClock, v: float, w: float, duration_s: float,
+          *, republish_s: float = 0.05) -> None:
+    """Send (v, w) every ``republish_s`` for ``duration_s``, as the ROS bridge does, then zero."""
+    end = clock.now() + duration_s
+    while clock.now() < end - 1e-12:
+        model.command_velocity(linear_x_mps=v, angular_z_radps=w, now_s=clock.now())
+        clock.advance(min(republish_s, end - clock.now()))
+    model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=clock.now())
+
+
+def test_starts_standing_at_the_origin_and_prints_the_lab_line():
+    pose = KinematicModel(start_s=0.0).pose(0.0)
+    assert (pose.x_m, pose.y_m, pose.theta_rad) == (0.0, 0.0, 0.0)
+    assert pose.state == "STAND" and pose.posture is Posture.STAND and not pose.stopped
+    assert pose.line == "pose x=0.00, y=0.00, theta=0.00, state=STAND"
+
+
+def test_pose_is_frozen():
+    pose = KinematicModel().pose(0.0)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        pose.x_m = 1.0  # type: ignore[misc]
+
+
+def test_forward_integrates_speed_times_duration(clock):
+    model = KinematicModel(start_s=clock.now())
+    drive(model, clock, 0.2, 0.0, 1.0)
+    pose = model.pose(clock.now())
+    assert pose.x_m == pytest.approx(0.2, abs=1e-9)
+    assert pose.y_m == pytest.approx(0.0, abs=1e-12)
+    assert not pose.moving
+
+
+def test_turn_left_grows_theta_and_turn_right_shrinks_it(clock):
+    model = KinematicModel(start_s=clock.now())
+    drive(model, clock, 0.0, 0.8, 1.0)
+    assert model.pose(clock.now()).theta_rad == pytest.approx(0.8)
+    drive(model, clock, 0.0, -0.8, 2.0)
+    assert model.pose(clock.now()).theta_rad == pytest.approx(-0.8)
+
+
+def test_forward_after_a_quarter_turn_moves_along_y(clock):
+    model = KinematicModel(start_s=clock.now())
+    drive(model, clock, 0.0, math.pi / 2, 1.0)
+    drive(model, clock, 0.5, 0.0, 2.0)
+    pose = model.pose(clock.now())
+    assert pose.x_m == pytest.approx(0.0, abs=1e-9)
+    assert pose.y_m == pytest.approx(1.0)
+
+
+def test_arc_is_integrated_exactly_whatever_the_step():
+    # A full circle of radius v/w brings the robot back to the start, however coarsely sampled.
+    for step in (0.001, 0.1, 0.45):
+        clock = FakeClock()
+        model = KinematicModel(start_s=0.0)
+        drive(model, clock, 0.3, 0.6, 2 * math.pi / 0.6, republish_s=step)
+        pose = model.pose(clock.now())
+        assert pose.x_m == pytest.approx(0.0, abs=1e-9)
+        assert pose.y_m == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_velocity_older_than_half_a_second_means_zero(clock):
+    model = KinematicModel(start_s=clock.now())
+    model.command_velocity(linear_x_mps=0.2, angular_z_radps=0.0, now_s=clock.now())
+    clock.advance(0.4)
+    assert model.pose(clock.now()).linear_x_mps == 0.2
+    clock.advance(5.0)  # the publisher died: nothing more arrives
+    pose = model.pose(clock.now())
+    assert pose.linear_x_mps == 0.0 and not pose.moving
+    # It moved for exactly the staleness window, not for the 5.4 s that passed.
+    assert pose.x_m == pytest.approx(0.2 * STALE_AFTER_S)
+
+
+def test_staleness_boundary_is_exclusive():
+    model = KinematicModel(start_s=0.0)
+    model.command_velocity(linear_x_mps=0.2, angular_z_radps=0.0, now_s=0.0)
+    assert model.pose(STALE_AFTER_S).linear_x_mps == 0.2
+    assert model.pose(STALE_AFTER_S + 1e-6).linear_x_mps == 0.0
+
+
+def test_stop_latches_zero_velocity_until_the_next_motion(clock):
+    model = KinematicModel(start_s=clock.now())
+    model.command_velocity(linear_x_mps=0.2, angular_z_radps=0.0, now_s=clock.now())
+    clock.advance(0.1)
+    assert model.high_level("STOP", now_s=clock.now())
+    stopped_at = model.pose(clock.now()).x_m
+    # Zero twists and posture commands do not release the latch.
+    model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=clock.now())
+    model.high_level("SIT", now_s=clock.now())
+    clock.advance(0.3)
+    pose = model.pose(clock.now())
+    assert pose.stopped and pose.x_m == stopped_at and not pose.moving
+    assert pose.state == "SIT"  # the later posture command is what the state shows
+    # A non-zero twist is the next motion: the latch goes.
+    model.command_velocity(linear_x_mps=0.2, angular_z_radps=0.0, now_s=clock.now())
+    clock.advance(0.2)
+    pose = model.pose(clock.now())
+    assert not pose.stopped and pose.x_m == pytest.approx(stopped_at + 0.04)
+
+
+def test_state_shows_stop_until_motion_then_the_posture_again(clock):
+    model = KinematicModel(start_s=clock.now())
+    model.high_level("SIT", now_s=0.0)
+    model.high_level("stop", now_s=0.0)  # case and spacing tolerated
+    pose = model.pose(0.0)
+    assert pose.state == "STOP" and pose.posture is Posture.SIT
+    model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.5, now_s=0.0)
+    assert model.pose(0.1).state == "SIT"
+
+
+def test_postures_change_state_but_never_move(clock):
+    model = KinematicModel(start_s=clock.now())
+    for name in ("SIT", "WAVE", "STAND"):
+        clock.advance(1.0)
+        assert model.high_level(name, now_s=clock.now())
+        pose = model.pose(clock.now())
+        assert pose.state == name and (pose.x_m, pose.y_m, pose.theta_rad) == (0, 0, 0)
+
+
+def test_unknown_high_level_commands_are_ignored(clock):
+    model = KinematicModel(start_s=clock.now())
+    model.high_level("SIT", now_s=0.0)
+    assert not model.high_level("BACKFLIP", now_s=0.0)
+    assert not model.high_level("", now_s=0.0)
+    assert model.pose(0.0).state == "SIT"
+
+
+def test_non_finite_velocity_counts_as_zero():
+    model = KinematicModel(start_s=0.0)
+    model.command_velocity(linear_x_mps=float("nan"), angular_z_radps=0.0, now_s=0.0)
+    model.command_velocity(linear_x_mps=0.1, angular_z_radps=float("inf"), now_s=0.1)
+    pose = model.pose(0.3)
+    assert (pose.x_m, pose.y_m, pose.theta_rad) == (0.0, 0.0, 0.0) and not pose.moving
+
+
+def test_time_never_runs_backwards():
+    model = KinematicModel(start_s=10.0)
+    model.command_velocity(linear_x_mps=0.2, angular_z_radps=0.0, now_s=10.0)
+    x = model.pose(10.4).x_m
+    assert model.pose(9.0).x_m == x  # an earlier timestamp is "now", not a rewind
+    assert model.pose(float("nan")).x_m == x
+
+
+def test_theta_wraps_into_minus_pi_to_pi(clock):
+    model = KinematicModel(start_s=clock.now())
+    drive(model, clock, 0.0, 1.0, 4.0)  # 4 rad counter-clockwise
+    assert model.pose(clock.now()).theta_rad == pytest.approx(4.0 - 2 * math.pi)
+
+
+def test_to_dict_is_plain_data():
+    data = KinematicModel().pose(0.0).to_dict()
+    assert data["posture"] == "STAND" and data["state"] == "STAND"
+    assert set(data) >= {"x_m", "y_m", "theta_rad", "stopped", "linear_x_mps", "angular_z_radps"}
+
+
+def test_stale_after_must_be_positive():
+    with pytest.raises(ValueError):
+        KinematicModel(stale_after_s=0.0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    v=st.floats(-1.0, 1.0), w=st.floats(-3.0, 3.0), duration=st.floats(0.0, 3.0),
+    step=st.sampled_from([0.01, 0.05, 0.1, 0.3]),
+)
+def test_distance_travelled_never_exceeds_speed_times_time(v, w, duration, step):
+    clock = FakeClock()
+    model = KinematicModel(start_s=0.0)
+    drive(model, clock, v, w, duration, republish_s=step)
+    pose = model.pose(clock.now() + 10.0)
+    assert math.hypot(pose.x_m, pose.y_m) <= abs(v) * duration + 1e-9
+    assert not pose.moving and -math.pi <= pose.theta_rad < math.pi

@@ -1,0 +1,324 @@
+"""ROS 2 end to end with real rclpy and real DDS traffic between processes (slow: ~1 min).
+
+Every test gets its own ROS_DOMAIN_ID with localhost-only discovery and runs three processes:
+the simulator (``python -m pupper_bt.sim``), a witness (``tests/ros2_probe.py``) that reads the
+simulator's state and, independently, the Twists and high-level commands on the wire, and the
+bridge (``tests/ros2_drive.py``: LanguageToTree + Executive + Ros2Backend with the mock parser,
+the path ``python -m pupper_bt.run --backend ros2`` takes).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import queue
+import random
+import signal
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+import pytest
+
+from pupper_bt.clock import MonotonicClock
+
+from tests.conftest import ROOT, subprocess_env
+
+pytest.importorskip("rclpy")
+pytest.importorskip("geometry_msgs.msg")
+
+CLOCK = MonotonicClock()
+PYTHON = sys.executable
+_DOMAIN_BASE = random.randrange(100)
+_domains = iter(range(10_000))
+
+# The simulator ends a motion within the bridge's 10 ms timer plus DDS latency; allow ten times that.
+FORWARD_TOLERANCE_M = 0.02
+TURN_TOLERANCE_RAD = 0.08
+
+
+def ros_env() -> dict[str, str]:
+    """A fresh ROS domain (1..100) with localhost discovery, so parallel tests never cross."""
+    domain = 1 + (_DOMAIN_BASE + next(_domains)) % 100
+    return subprocess_env(ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST",
+                          PYTHONUNBUFFERED="1")
+
+
+class Proc:
+    """A subprocess whose stdout lines are collected (with receive times) by a reader thread."""
+
+    def __init__(self, args: list[str], env: dict[str, str]) -> None:
+        self.popen = subprocess.Popen(
+            args, cwd=ROOT, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE, text=True,
+        )
+        self.lines: "queue.Queue[tuple[float, str]]" = queue.Queue()
+        self.seen: list[tuple[float, str]] = []
+        self._stderr: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+        threading.Thread(target=lambda: self._stderr.extend(self.popen.stderr), daemon=True).start()
+
+    def _read(self) -> None:
+        for line in self.popen.stdout:
+            self.lines.put((CLOCK.now(), line.rstrip("\n")))
+
+    @property
+    def stderr(self) -> str:
+        return "".join(self._stderr)
+
+    def wait_line(self, predicate, timeout_s: float = 15.0) -> tuple[float, str]:
+        deadline = CLOCK.now() + timeout_s
+        while True:
+            remaining = deadline - CLOCK.now()
+            if remaining <= 0:
+                raise AssertionError(f"no matching line within {timeout_s} s; stderr:\n{self.stderr}")
+            try:
+                item = self.lines.get(timeout=min(remaining, 0.5))
+            except queue.Empty:
+                if self.popen.poll() is not None and self.lines.empty():
+                    raise AssertionError(f"process exited ({self.popen.returncode}):\n{self.stderr}")
+                continue
+            self.seen.append(item)
+            if predicate(item[1]):
+                return item
+
+    def drain(self) -> list[tuple[float, str]]:
+        while True:
+            try:
+                self.seen.append(self.lines.get_nowait())
+            except queue.Empty:
+                return self.seen
+
+    def end(self) -> None:
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGINT)
+            try:
+                self.popen.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+                self.popen.wait(timeout=5)
+
+
+class Probe(Proc):
+    def messages(self, topic: str) -> list[dict]:
+        out = []
+        for _, line in self.drain():
+            data = json.loads(line)
+            if data.get("topic") == topic:
+                out.append(data)
+        return out
+
+    def wait_state(self, predicate, timeout_s: float = 10.0) -> dict:
+        """The first state message (from now on) for which ``predicate(state)`` holds."""
+        def match(line: str) -> bool:
+            data = json.loads(line)
+            return data.get("topic") == "state" and predicate(data["state"])
+        _, line = self.wait_line(match, timeout_s)
+        return json.loads(line)
+
+    def settled_after(self, t: float) -> dict:
+        """The simulator's state once it is still, computed after ``t`` (CLOCK_MONOTONIC)."""
+        return self.wait_state(lambda s: s["time_s"] > t and s["linear_x_mps"] == 0.0
+                               and s["angular_z_radps"] == 0.0)["state"]
+
+
+@pytest.fixture
+def ros():
+    """Start a simulator and a probe in a fresh domain; yields a namespace of helpers."""
+    started: list[Proc] = []
+
+    class Ros:
+        env = ros_env()
+
+        @staticmethod
+        def sim(*extra: str) -> Proc:
+            proc = Proc([PYTHON, "-m", "pupper_bt.sim", "--rate", "50", *extra], Ros.env)
+            started.append(proc)
+            return proc
+
+        @staticmethod
+        def probe(*extra: str) -> Probe:
+            proc = Probe([PYTHON, str(ROOT / "tests" / "ros2_probe.py"), *extra], Ros.env)
+            started.append(proc)
+            return proc
+
+        @staticmethod
+        def drive(text: str, *extra: str, listeners: int = 2) -> Proc:
+            """The bridge; by default it also waits for the probe, which must hear everything."""
+            proc = Proc([PYTHON, str(ROOT / "tests" / "ros2_drive.py"), "--text", text,
+                         "--listeners", str(listeners), *extra], Ros.env)
+            started.append(proc)
+            return proc
+
+        @staticmethod
+        def up(*namespace: str) -> tuple[Proc, Probe]:
+            sim, probe = Ros.sim(*namespace), Ros.probe(*namespace)
+            sim.wait_line(lambda l: l.startswith("Pupper ROS2 simulator started."))
+            probe.wait_line(lambda l: '"ready"' in l)
+            return sim, probe
+
+    yield Ros
+    for proc in reversed(started):
+        proc.end()
+
+
+def finish(drive: Proc, timeout_s: float = 30.0) -> tuple[int, dict, float]:
+    """(exit code, final JSON, CLOCK_MONOTONIC when the exit was seen)."""
+    code = drive.popen.wait(timeout=timeout_s)
+    seen = CLOCK.now()
+    drive._reader.join(timeout=5)  # stdout fully read
+    lines = [l for _, l in drive.drain()]
+    result = next((json.loads(l) for l in reversed(lines) if l.startswith('{"commands"')), {})
+    connected = next((json.loads(l) for l in lines if l.startswith('{"connected"')), {})
+    result["twists_before_plan"] = connected.get("twists_before_plan")
+    return code, result, seen
+
+
+def assert_probe_saw_whole_stream(probe: Probe, result: dict) -> list[dict]:
+    """The probe heard every Twist the bridge sent once the plan began (so "no motion" means none
+    was sent). The bridge waited for the probe to match before the plan; it may or may not have
+    heard the zero Twist that connect() sends before that."""
+    twists = probe.messages("cmd_vel")
+    published = result["backend"]["twists_published"]
+    during_plan = published - result["twists_before_plan"]
+    assert during_plan <= len(twists) <= published, (twists, result)
+    return twists
+
+
+def test_move_forward_moves_x_by_speed_times_duration(ros):
+    sim, probe = ros.up()
+    code, result, done = finish(ros.drive("move forward"))
+    assert code == 0 and result["status"] == "SUCCESS", result
+    state = probe.settled_after(done)
+    assert state["x_m"] == pytest.approx(0.20 * 1.0, abs=FORWARD_TOLERANCE_M)
+    assert abs(state["y_m"]) < 1e-6 and abs(state["theta_rad"]) < 1e-6
+    # Kept up at >= 10 Hz for the whole second, then zeroed several times.
+    assert state["nonzero_twists_received"] >= 10
+    twists = assert_probe_saw_whole_stream(probe, result)
+    last_moving = max(i for i, t in enumerate(twists) if t["linear_x"] != 0.0)
+    assert len(twists) - last_moving - 1 >= 3
+    assert all(t["linear_x"] == 0.0 for t in twists[last_moving + 1:])
+    # The simulator printed the lab's pose lines.
+    poses = [l for _, l in sim.drain() if l.startswith("pose ")]
+    assert poses[0] == "pose x=0.00, y=0.00, theta=0.00, state=STAND"
+    assert poses[-1] == f"pose x={state['x_m']:.2f}, y=0.00, theta=0.00, state=STAND", poses
+
+
+def test_turn_left_grows_theta(ros):
+    _, probe = ros.up()
+    code, result, done = finish(ros.drive("turn left"))
+    assert code == 0, result
+    state = probe.settled_after(done)
+    assert state["theta_rad"] == pytest.approx(0.8, abs=TURN_TOLERANCE_RAD)
+    assert abs(state["x_m"]) < 1e-6
+
+
+def test_sit_changes_the_state(ros):
+    _, probe = ros.up()
+    code, result, done = finish(ros.drive("sit down"))
+    assert code == 0 and result["commands"] == ["SIT"], result
+    state = probe.settled_after(done)
+    assert state["state"] == "SIT" and state["high_level_received"] == ["SIT"]
+    assert [m["data"] for m in probe.messages("high_level")] == ["SIT"]
+
+
+def test_run_into_the_wall_publishes_no_motion(ros):
+    _, probe = ros.up()
+    code, result, done = finish(ros.drive("run into the wall"))
+    assert result["commands"] == ["STOP"], result
+    state = probe.settled_after(done)
+    assert state["nonzero_twists_received"] == 0
+    assert (state["x_m"], state["y_m"], state["theta_rad"]) == (0.0, 0.0, 0.0)
+    assert state["state"] == "STOP"
+    twists = assert_probe_saw_whole_stream(probe, result)
+    assert twists and all(t["linear_x"] == 0.0 and t["angular_z"] == 0.0 for t in twists)
+
+
+def long_forward_config(tmp_path: Path) -> Path:
+    data = json.loads((ROOT / "pupper_bt" / "commands_config.json").read_text())
+    data["commands"]["MOVE_FORWARD"].update(duration_s=8.0, timeout_s=10.0)
+    path = tmp_path / "long.json"
+    path.write_text(json.dumps(data))
+    return path
+
+
+def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_within_0_6_s(ros, tmp_path):
+    _, probe = ros.up()
+    drive = ros.drive("move forward", "--config", str(long_forward_config(tmp_path)))
+    probe.wait_state(lambda s: s["linear_x_mps"] > 0.0, timeout_s=15)
+    probe.wait_state(lambda s: s["x_m"] > 0.05)  # well into the motion
+    killed_at = CLOCK.now()
+    drive.popen.kill()
+    drive.popen.wait(timeout=5)
+    zero = probe.wait_state(lambda s: s["linear_x_mps"] == 0.0, timeout_s=5)["state"]
+    assert zero["time_s"] - killed_at <= 0.6
+    assert not zero["stopped"]  # no STOP came: the staleness rule did it
+    later = probe.settled_after(zero["time_s"] + 0.5)
+    assert later["x_m"] == pytest.approx(zero["x_m"], abs=1e-9)
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_interrupting_the_bridge_gets_zero_and_stop_to_the_sim_before_it_exits(ros, tmp_path, signum):
+    _, probe = ros.up()
+    drive = ros.drive("move forward", "--config", str(long_forward_config(tmp_path)))
+    probe.wait_state(lambda s: s["x_m"] > 0.05, timeout_s=15)
+    sent_at = CLOCK.now()
+    drive.popen.send_signal(signum)
+    code = drive.popen.wait(timeout=10)
+    assert code == 130, drive.stderr
+    # Zeroed long before the 0.5 s staleness could have done it, with STOP latched.
+    state = probe.wait_state(lambda s: s["stopped"], timeout_s=5)["state"]
+    assert state["linear_x_mps"] == 0.0 and state["state"] == "STOP"
+    assert state["time_s"] - sent_at < 0.4
+    twists = probe.messages("cmd_vel")
+    assert twists[-1]["linear_x"] == 0.0 and twists[-1]["t"] - sent_at < 0.4
+    assert "STOP" in [m["data"] for m in probe.messages("high_level")]
+
+
+def test_no_simulator_is_a_clear_error_within_the_timeout(ros):
+    started = CLOCK.now()
+    drive = ros.drive("move forward", "--timeout", "2")
+    code = drive.popen.wait(timeout=30)
+    elapsed = CLOCK.now() - started
+    assert code != 0
+    assert ("no simulator or robot is listening on /cmd_vel: start `python -m pupper_bt.sim`"
+            in drive.stderr), drive.stderr
+    assert 2.0 <= elapsed < 2.0 + 5.0  # the timeout plus process start-up, not a hang
+
+
+def test_namespace_addresses_one_of_two_robots(ros):
+    ros.sim()  # the default robot, which must not move
+    default_probe = ros.probe()
+    _, probe2 = ros.up("--namespace", "pupper2")
+    default_probe.wait_line(lambda l: '"ready"' in l)
+    code, result, done = finish(ros.drive("move forward", "--namespace", "pupper2"))
+    assert code == 0, result
+    assert result["backend"]["cmd_vel_topic"] == "/pupper2/cmd_vel"
+    assert probe2.settled_after(done)["x_m"] == pytest.approx(0.2, abs=FORWARD_TOLERANCE_M)
+    assert default_probe.settled_after(done)["x_m"] == 0.0
+
+
+def test_sim_backend_and_the_ros_simulator_agree_on_the_final_pose(ros):
+    """Same plan, same kinematic model: poses agree to 2 cm and 0.08 rad (see tolerances above)."""
+    from pupper_bt import Executive, FakeClock, LanguageToTree, MockParser
+    from pupper_bt.backends.sim import SimBackend
+
+    text = "move forward, turn left, move forward, turn right, move back"
+    clock = FakeClock()
+    sim_backend = SimBackend(clock=clock)
+    compiled = LanguageToTree(parser=MockParser(), backend=sim_backend, clock=clock).compile(text)
+    assert compiled.plan.names == ["MOVE_FORWARD", "TURN_LEFT", "MOVE_FORWARD", "TURN_RIGHT",
+                                   "MOVE_BACKWARD"]
+    assert Executive(backend=sim_backend, clock=clock).run(compiled.root).ok
+    expected = sim_backend.pose
+
+    _, probe = ros.up()
+    code, result, done = finish(ros.drive(text))
+    assert code == 0, result
+    state = probe.settled_after(done)
+    assert state["x_m"] == pytest.approx(expected.x_m, abs=FORWARD_TOLERANCE_M)
+    assert state["y_m"] == pytest.approx(expected.y_m, abs=FORWARD_TOLERANCE_M)
+    assert math.remainder(state["theta_rad"] - expected.theta_rad, math.tau) == pytest.approx(
+        0.0, abs=TURN_TOLERANCE_RAD)
