@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from typing import Protocol, runtime_checkable
 
-__all__ = ["Clock", "MonotonicClock", "FakeClock"]
+__all__ = ["Clock", "MonotonicClock", "FakeClock", "wall_time_iso"]
 
 
 @runtime_checkable
@@ -64,3 +64,8 @@ class FakeClock:
 
     def __repr__(self) -> str:
         return f"FakeClock(now={self._now:.3f})"
+
+
+def wall_time_iso() -> str:
+    """The current UTC date and time, for records people read later (never for control)."""
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())

@@ -48,14 +48,17 @@ def clean_utterance(text: str | bytes, *, max_chars: int = MAX_UTTERANCE_CHARS) 
         raise InputError(
             f"input is {len(text)} characters long (limit {max_chars}): say one short command"
         )
+    suspicious = sum(
+        unicodedata.category(ch) in ("Cc", "Cs", "Co") and ch not in "\t\n\r" or ch == "\ufffd"
+        for ch in text
+    )
+    if suspicious > max(2, 0.2 * len(text)):
+        raise InputError("input looks like binary data, not words: type a short command")
     text = unicodedata.normalize("NFKC", text)
-    text = "".join(ch if ch.isprintable() else " " for ch in text)
     # Lone surrogates (from undecodable argv bytes) cannot be encoded or sent to a server.
     text = text.encode("utf-8", errors="replace").decode("utf-8")
+    text = "".join(ch if ch.isprintable() else " " for ch in text)
     text = " ".join(text.split())
-    printable = sum(ch.isalnum() or ch.isspace() or ch in ".,;:!?'\"-()" for ch in text)
-    if text and printable < 0.5 * len(text):
-        raise InputError("input looks like binary data, not words: type a short command")
     return text
 
 

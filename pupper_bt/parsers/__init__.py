@@ -22,7 +22,7 @@ def make_parser(name: str, **options: Any) -> Parser:
     if name == "rules":
         from .rules import RuleParser
 
-        return RuleParser(**options)
+        return RuleParser()
     if name == "mock":
         return MockParser()
     raise ParserError(f"unknown parser {name!r}: choose one of {', '.join(PARSERS)}")

@@ -1,0 +1,22 @@
+# The two set-up commands of the README. Each installs what it needs (see scripts/setup.sh).
+PY := .venv/bin/python
+
+.PHONY: demo test bench clean renders
+
+demo:
+	@bash scripts/setup.sh core
+	$(PY) -m pupper_bt.run --text "turn left and sit"
+
+test:
+	@bash scripts/setup.sh all
+	$(PY) -m pytest -q
+
+bench:
+	@bash scripts/setup.sh all
+	$(PY) bench/bench_startup.py
+
+renders:
+	@for t in trees/*.json; do $(PY) -m pupper_bt.run --tree $$t --dry-run --render $${t%.json}.dot -q --no-history; done
+
+clean:
+	rm -rf .venv .pytest_cache .hypothesis build *.egg-info

@@ -1,0 +1,108 @@
+"""Tree files: hand-written routines (``trees/*.json``), validated before anything runs.
+
+The format is deliberately a flat list of steps, where a step is a command name or a repeat block::
+
+    {"format": "pupper_bt.tree/1", "name": "square_walk", "description": "walk a square",
+     "steps": ["STAND", {"repeat": 4, "steps": ["MOVE_FORWARD", "TURN_LEFT"]}, "SIT"]}
+
+It expands to a plan of allowed commands and compiles with the same ``build_tree()`` as language
+does, so a tree file can do nothing a spoken command could not (only its length limit differs:
+routines are written by people, not generated).
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Annotated, Literal, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError
+
+from .commands import Command
+from .errors import TreeFileError
+from .sanitize import Plan
+
+__all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "MAX_TREE_COMMANDS", "TREE_FORMAT"]
+
+TREE_FORMAT = "pupper_bt.tree/1"
+MAX_TREE_COMMANDS = 64
+
+
+class Repeat(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    repeat: int = Field(ge=1, le=16)
+    steps: list["Step"] = Field(min_length=1)
+
+
+def _step_kind(value: object) -> str:
+    # Tell pydantic which branch a step is, so its error names the real problem
+    # (a bad repeat count) rather than "not a command name".
+    return "repeat" if isinstance(value, (dict, Repeat)) else "command"
+
+
+Step = Annotated[
+    Union[Annotated[Command, Tag("command")], Annotated[Repeat, Tag("repeat")]],
+    Discriminator(_step_kind),
+]
+Repeat.model_rebuild()
+
+
+class TreeFile(BaseModel):
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    format: Literal["pupper_bt.tree/1"] = TREE_FORMAT
+    name: str = Field(pattern=r"^[A-Za-z0-9_\-]{1,64}$")
+    description: str = ""
+    steps: list[Step] = Field(min_length=1)
+
+    def commands(self) -> tuple[Command, ...]:
+        out: list[Command] = []
+
+        def expand(steps: list) -> None:
+            for step in steps:
+                if isinstance(step, Repeat):
+                    for _ in range(step.repeat):
+                        expand(step.steps)
+                else:
+                    out.append(step)
+                if len(out) > MAX_TREE_COMMANDS:
+                    raise TreeFileError(
+                        f"tree {self.name!r} expands to more than {MAX_TREE_COMMANDS} commands: "
+                        "lower its repeat counts"
+                    )
+
+        expand(self.steps)
+        return tuple(out)
+
+    def plan(self) -> Plan:
+        return Plan(self.commands())
+
+
+def load_tree(path: str | Path) -> TreeFile:
+    """Read and validate a tree file; TreeFileError names the file and the offending field."""
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError as exc:
+        raise TreeFileError(f"tree file {path} not found: see trees/ for examples") from exc
+    except (OSError, UnicodeDecodeError) as exc:
+        raise TreeFileError(f"cannot read tree file {path}: {exc}") from exc
+    except json.JSONDecodeError as exc:
+        raise TreeFileError(
+            f"tree file {path} is not valid JSON (line {exc.lineno}, column {exc.colno}): {exc.msg}"
+        ) from exc
+    try:
+        tree = TreeFile.model_validate(data)
+    except ValidationError as exc:
+        first = exc.errors()[0]
+        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
+        raise TreeFileError(f"tree file {path}: field {where}: {first['msg']}") from exc
+    tree.commands()  # expansion limits are part of validity
+    return tree
+
+
+def save_tree(tree: TreeFile, path: str | Path) -> Path:
+    path = Path(path)
+    path.write_text(json.dumps(tree.model_dump(mode="json"), indent=2) + "\n", encoding="utf-8")
+    return path
