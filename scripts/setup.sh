@@ -21,7 +21,7 @@ command -v dot >/dev/null 2>&1 || need_apt+=(graphviz)
 if [ "$level" = all ]; then
   command -v espeak-ng >/dev/null 2>&1 || need_apt+=(espeak-ng)
   command -v sox >/dev/null 2>&1 || need_apt+=(sox)
-  ldconfig -p 2>/dev/null | grep -q libportaudio.so.2 || need_apt+=(libportaudio2)
+  case "$(ldconfig -p 2>/dev/null)" in *libportaudio.so.2*) ;; *) need_apt+=(libportaudio2) ;; esac
 fi
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then sudo=""; elif command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
