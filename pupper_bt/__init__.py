@@ -21,8 +21,10 @@ from .errors import (
     TreeFileError,
 )
 from .executive import ExecutionReport, Executive
+from .karel import KarelPupper, execute_commands
 from .parsers import MockParser, Parser, make_parser
 from .parsers.rules import RuleParser
+from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
 
 __version__ = "0.1.0"
@@ -44,12 +46,14 @@ __all__ = [
     "Executive",
     "FakeClock",
     "InputError",
+    "KarelPupper",
     "LanguageToTree",
     "MockBackend",
     "MockParser",
     "MonotonicClock",
     "Parser",
     "ParserError",
+    "Pipeline",
     "Plan",
     "Progress",
     "PupperError",
@@ -57,8 +61,10 @@ __all__ = [
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",
+    "Turn",
     "build_tree",
     "clean_utterance",
+    "execute_commands",
     "guarded",
     "load_config",
     "make_parser",

@@ -16,7 +16,7 @@ from typing import Callable
 import py_trees
 from py_trees.common import Status
 
-from .backends.base import Backend
+from .backends.base import Backend, ensure_stopped
 from .behaviours import CommandAction, CommandOutcome
 from .clock import Clock
 
@@ -82,14 +82,11 @@ class Executive:
         """Pre-empt the running plan at the next tick (safe to call from any thread or handler)."""
         self._stop_requested.set()
 
-    def _ensure_stopped(self) -> None:
-        events = self.backend.events
-        if not events or events[-1] != "stop":
-            self.backend.stop()
-
     def run(self, root: py_trees.behaviour.Behaviour) -> ExecutionReport:
         self._stop_requested.clear()
         started = self.clock.now()
+        # A backend may serve many runs (the lab's loop): report only this run's events.
+        first_event = len(self.backend.events)
         ticks = 0
         status = "FAILURE"
         reason = ""
@@ -112,10 +109,10 @@ class Executive:
             try:
                 root.stop(Status.INVALID)
             finally:
-                self._ensure_stopped()
+                ensure_stopped(self.backend)
             raise
         if status != "SUCCESS":
-            self._ensure_stopped()
+            ensure_stopped(self.backend)
         outcomes = []
         for action in _actions(root):
             outcome = action.outcome or CommandOutcome(action.index, action.command, "NOT_RUN")
@@ -126,7 +123,7 @@ class Executive:
         return ExecutionReport(
             status=status,
             outcomes=tuple(outcomes),
-            events=tuple(self.backend.events),
+            events=tuple(self.backend.events[first_event:]),
             ticks=ticks,
             elapsed_s=self.clock.now() - started,
             reason=reason,

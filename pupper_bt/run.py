@@ -21,13 +21,12 @@ from typing import Any
 from .backends import BACKENDS, make_backend
 from .clock import FakeClock, MonotonicClock
 from .commands import load_config
-from .compiler import LanguageToTree, build_tree, clean_utterance
-from .errors import ParserError, PupperError, InputError
-from .executive import Executive
+from .errors import InputError, PupperError
 from .history import append_record
+from .karel import KarelPupper
 from .parsers import PARSERS, make_parser
+from .pipeline import Pipeline, Turn
 from .render import render, unicode_tree
-from .sanitize import Plan
 
 __all__ = ["main", "build_arg_parser"]
 
@@ -103,36 +102,14 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt(f"signal {signum}")
 
 
-def _read_text(value: str) -> str:
-    """The --text argument (or stdin for "-"), cleaned; InputError before any parser sees it."""
+def _read_text(value: str) -> str | bytes:
+    """The --text argument, or up to 64 kB of stdin for "-" (cleaned by the pipeline)."""
     if value != "-":
-        return clean_utterance(value)
+        return value
     data = sys.stdin.buffer.read(64 * 1024 + 1)
     if len(data) > 64 * 1024:
         raise InputError("stdin holds more than 64 kB: say one short command")
-    return clean_utterance(data)
-
-
-def _transcribe(args: argparse.Namespace, config, record: dict, out: _Printer) -> tuple[str, Plan | None]:
-    """Speech to text. Returns (text, None), or (heard text, a STOP plan) when nothing usable was heard."""
-    from .speech import Transcriber, record_audio  # lazy: faster-whisper is heavy
-
-    path = args.audio
-    if args.record is not None:
-        out.note(f"recording {args.record:g} s from the microphone ...")
-        path = record_audio(args.record)
-    transcript = Transcriber(model=args.whisper_model, config=config).transcribe(path)
-    record["transcript"] = {
-        "text": transcript.text,
-        "confidence": round(transcript.confidence, 3),
-        "language": transcript.language,
-        "duration_s": round(transcript.duration_s, 3),
-        "audio": str(path),
-    }
-    out.field("heard", f"{transcript.text!r} (confidence {transcript.confidence:.2f})")
-    if not transcript.understood:
-        return transcript.text, Plan.stop("didn't catch that: speak clearly and try again, or use --text")
-    return transcript.text, None
+    return data
 
 
 def _choose_parser(args: argparse.Namespace, config, out: _Printer):
@@ -147,29 +124,23 @@ def _choose_parser(args: argparse.Namespace, config, out: _Printer):
     return make_parser(args.parser, config=config, **options)
 
 
-def _execute(args, root, backend, clock, record: dict, out: _Printer) -> str:
-    backend.connect()
-    out.line("run:")
-    executive = Executive(backend=backend, clock=clock)
-    try:
-        report = executive.run(root)
-    finally:
-        record["events"] = list(backend.events)
-        backend.close()
-    record["outcomes"] = [
-        {"command": o.command.value, "status": o.status, "reason": o.reason, "elapsed_s": round(o.elapsed_s, 3)}
-        for o in report.outcomes
-    ]
-    describe = getattr(backend, "describe", None)
-    if callable(describe):
-        record.update(describe())
-    if report.reason:
-        record["reason"] = record.get("reason") or report.reason
-        out.note(f"{report.status.lower()}: {report.reason}")
-    return report.status
+def _show_plan(turn: Turn, out: _Printer) -> None:
+    if turn.transcript is not None:
+        out.field("heard", f"{turn.transcript.text!r} (confidence {turn.transcript.confidence:.2f})")
+    elif turn.input == "text" and turn.text is not None:
+        out.field("input", repr(turn.text))
+    if turn.parser and turn.parser != "tree":
+        out.field("parser", turn.parser)
+        if turn.raw is not None:
+            out.field("raw", " | ".join(turn.raw.splitlines()) if turn.raw.strip() else "(empty)")
+    if turn.error_kind == "parser":
+        out.note(f"error: {turn.error}")
+    out.field("commands", ", ".join(turn.plan.names))
+    if turn.plan.refused:
+        out.field("refused", turn.plan.reason)
 
 
-def _pipeline(args: argparse.Namespace, record: dict, out: _Printer) -> str:
+def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     config = load_config(args.config)
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()
@@ -180,65 +151,47 @@ def _pipeline(args: argparse.Namespace, record: dict, out: _Printer) -> str:
     if args.backend == "ros2":
         options["namespace"] = args.namespace
     backend = make_backend(args.backend, clock=clock, config=config, **options)
+    robot = KarelPupper(backend=backend, clock=clock, config=config)
+    history = False if args.no_history else args.history
 
-    tree_name = "plan"
+    name = "plan"
     if args.tree is not None:
         from .treefile import load_tree
 
         tree = load_tree(args.tree)
-        record.update(input="tree", tree=tree.name, parser="tree")
         out.field("tree file", f"{args.tree} ({tree.name}: {tree.description})")
-        plan = tree.plan()
-        tree_name = tree.name
+        pipeline = ctx["pipeline"] = Pipeline(parser=None, robot=robot, history=history)
+        turn = pipeline.plan_commands(tree.plan(), name=tree.name)
+        name = tree.name
+    elif args.text is not None:
+        pipeline = ctx["pipeline"] = Pipeline(
+            parser=_choose_parser(args, config, out), robot=robot, history=history)
+        turn = pipeline.plan_text(_read_text(args.text))
     else:
-        plan = None
-        if args.text is not None:
-            # Recorded before cleaning, so even refused input leaves a trace (bounded in size).
-            record["text"] = args.text[:200] if args.text != "-" else None
-            text = _read_text(args.text)
-        else:
-            record["input"] = "audio"
-            text, plan = _transcribe(args, config, record, out)
-        record["text"] = text
-        if args.text is not None:
-            out.field("input", repr(text))
-        if plan is None:
-            parser = _choose_parser(args, config, out)
-            record["parser"] = parser.name
-            compiler = LanguageToTree(parser=parser, backend=backend, clock=clock, config=config)
-            try:
-                raw, plan = compiler.plan(text)
-                record["raw"] = raw
-                out.field("parser", parser.name)
-                out.field("raw", " | ".join(raw.splitlines()) if raw.strip() else "(empty)")
-            except ParserError as exc:
-                record["error"] = str(exc)
-                out.note(f"error: {exc}")
-                plan = Plan.stop(f"parser failed: {exc}")
+        from .speech import Transcriber, record_audio  # lazy: faster-whisper is heavy
 
-    record["commands"] = plan.names
-    record["rejected"] = list(plan.rejected)
-    record["reason"] = plan.reason
-    out.field("commands", ", ".join(plan.names))
-    if plan.refused:
-        out.field("refused", plan.reason)
+        pipeline = ctx["pipeline"] = Pipeline(
+            parser=_choose_parser(args, config, out), robot=robot, history=history,
+            transcriber=Transcriber(model=args.whisper_model, config=config))
+        path = args.audio
+        if args.record is not None:
+            out.note(f"recording {args.record:g} s from the microphone ...")
+            path = record_audio(args.record)
+        turn = pipeline.plan_audio(path)
 
-    root = build_tree(plan, backend=backend, clock=clock, config=config, name=tree_name)
-    if not args.quiet:
+    _show_plan(turn, out)
+    root = pipeline.tree(turn, name=name)
+    if not args.quiet and turn.error_kind != "input":
         out.line("tree:")
         out.line("  " + unicode_tree(root).replace("\n", "\n  "))
-
-    if args.dry_run:
-        status = "REFUSED" if plan.refused else "DRY_RUN"
-    else:
-        status = _execute(args, root, backend, clock, record, out)
-        if plan.refused:
-            status = "REFUSED"
-    if args.render is not None:
-        written = render(root, args.render, show_status=not args.dry_run)
-        record["render"] = [str(p) for p in written]
+    ctx["executing"] = True
+    turn = pipeline.execute(turn, root=root, dry_run=args.dry_run, before_run=lambda: out.line("run:"))
+    if turn.report is not None and turn.report.reason:
+        out.note(f"{turn.report.status.lower()}: {turn.report.reason}")
+    if args.render is not None and turn.error_kind != "input":
+        written = render(root, args.render, show_status=turn.report is not None)
         out.note("rendered " + ", ".join(str(p) for p in written))
-    return status
+    return turn
 
 
 _EXIT = {"SUCCESS": 0, "DRY_RUN": 0, "FAILURE": 1, "REFUSED": 1, "PREEMPTED": 130}
@@ -253,32 +206,38 @@ def main(argv: list[str] | None = None) -> int:
     )
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
-    record: dict[str, Any] = {
-        "input": "text", "text": None, "transcript": None, "parser": None, "raw": None,
-        "commands": [], "rejected": [], "reason": None, "status": None, "events": [],
-        "outcomes": [], "backend": args.backend, "error": None,
-    }
+    ctx: dict[str, Any] = {"pipeline": None, "executing": False}
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    error: str | None = None
     code = 2
     try:
-        record["status"] = _pipeline(args, record, out)
-        code = 1 if record["error"] else _EXIT[record["status"]]
+        turn = _pipeline(args, out, ctx)
+        error = turn.error
+        code = {"input": 2, "parser": 1}.get(turn.error_kind or "", _EXIT[turn.status])
     except KeyboardInterrupt:
-        record["status"] = "PREEMPTED"
-        record["error"] = "interrupted: the robot was stopped"
-        code = 130
+        error, code = "interrupted: the robot was stopped", 130
     except PupperError as exc:
-        record["status"] = record["status"] or "REFUSED"
-        record["error"] = str(exc)
-        code = 2
+        error, code = str(exc), 2
     finally:
         signal.signal(signal.SIGTERM, previous)
+    pipeline = ctx["pipeline"]
+    if pipeline is not None and pipeline.last_turn is not None:
+        record = pipeline.last_turn.record()
+        if error and not record["error"]:
+            record["error"] = error               # e.g. a render that failed after the run
+    else:
+        # Failed before anything could be planned (config, tree file, microphone): still logged.
+        record = {"input": "tree" if args.tree else "audio" if args.text is None else "text",
+                  "text": args.text[:200] if args.text and args.text != "-" else None,
+                  "transcript": None, "parser": None, "raw": None, "commands": [], "rejected": [],
+                  "reason": None, "status": "REFUSED", "events": [], "outcomes": [], "error": error}
         if not args.no_history:
             append_record(record, args.history)
+    record["backend"] = args.backend
     if args.json:
         print(json.dumps(record, ensure_ascii=False), flush=True)
-    elif code == 2 or code == 130:
-        print(f"error: {record['error']}", file=sys.stderr, flush=True)
+    elif code in (2, 130):
+        print(f"error: {error}", file=sys.stderr, flush=True)
     if human and not args.quiet and code in (0, 1) and record["status"]:
         print(f"{'result:':<11}{record['status']}", flush=True)
     return code

@@ -42,6 +42,13 @@ class Plan:
     rejected: tuple[str, ...] = ()
     reason: str | None = None
 
+    def __iter__(self):
+        # So lab code can write `for command in sanitize_commands(raw): ...` as with a list.
+        return iter(self.commands)
+
+    def __len__(self) -> int:
+        return len(self.commands)
+
     @property
     def refused(self) -> bool:
         return self.reason is not None

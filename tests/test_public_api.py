@@ -12,9 +12,9 @@ PACKAGE = Path(pupper_bt.__file__).resolve().parent
 EXPECTED = {
     "ActionState", "Backend", "BackendError", "BaseBackend", "Clock", "Command", "CommandAction",
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
-    "Executive", "FakeClock", "InputError", "LanguageToTree", "MockBackend", "MockParser",
-    "MonotonicClock", "Parser", "ParserError", "Plan", "Progress", "PupperError", "RuleParser",
-    "StopFallback", "TranscriptionError", "TreeFileError", "build_tree", "clean_utterance", "guarded",
+    "Executive", "FakeClock", "InputError", "KarelPupper", "LanguageToTree", "MockBackend", "MockParser",
+    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Progress", "PupperError", "RuleParser",
+    "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "execute_commands", "guarded",
     "load_config", "make_parser", "sanitize_commands", "__version__",
 }
 

@@ -24,7 +24,7 @@ from typing import Protocol, runtime_checkable
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec, load_config
 
-__all__ = ["ActionState", "Progress", "Backend", "BaseBackend"]
+__all__ = ["ActionState", "Progress", "Backend", "BaseBackend", "ensure_stopped"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -65,6 +65,13 @@ class Backend(Protocol):
     def stop(self) -> None: ...
 
     def close(self) -> None: ...
+
+
+def ensure_stopped(backend: Backend) -> None:
+    """Send ``stop()`` unless the last thing the backend did was stop (no duplicate STOP lines)."""
+    events = backend.events
+    if not events or events[-1] != "stop":
+        backend.stop()
 
 
 @dataclass

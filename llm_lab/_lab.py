@@ -1,0 +1,62 @@
+"""What the lab scripts share: where utterances come from, and how a turn is shown.
+
+Presentation only: parsing, validation, execution and logging are pupper_bt's Pipeline.
+"""
+
+import sys
+
+import _pupper_path  # noqa: F401
+
+
+def utterances(argv, prompt="Command> "):
+    """Commands from the arguments if any, else from stdin: a prompt when interactive, lines when piped.
+    EOF, 'quit' or 'exit' ends it."""
+    if argv:
+        yield from argv
+        return
+    interactive = sys.stdin is not None and sys.stdin.isatty()
+    if interactive:
+        print("Type a command for Pupper (quit or Ctrl+D to end).")
+    while True:
+        try:
+            line = input(prompt) if interactive else sys.stdin.readline()
+        except EOFError:
+            return
+        if not interactive and line == "":
+            return
+        line = line.strip()
+        if line.lower() in ("quit", "exit", "q"):
+            return
+        if line:
+            yield line
+
+
+def show(turn, parser_label):
+    """The lab's columns for one command, in pipeline order (the robot's lines came before this)."""
+    if turn.transcript is not None:
+        print(f"Transcription: {turn.transcript.text}")
+    if turn.raw is not None:
+        print(f"{parser_label} output: {', '.join(turn.raw.split()) or '(empty)'}")
+    if turn.error:
+        print(f"error: {turn.error}")
+    validated = ", ".join(turn.plan.names)
+    print(f"Validated commands: {validated}" + (f"  (refused: {turn.plan.reason})" if turn.plan.refused else ""))
+
+
+def run_loop(pipeline, argv, parser_label, prompt="Command> "):
+    """Plan, show and execute each utterance; returns the exit code (1 if any plan failed)."""
+    failed = False
+    try:
+        for text in utterances(argv, prompt):
+            print(f"User command: {text}")
+            turn = pipeline.plan_text(text)
+            show(turn, parser_label)
+            turn = pipeline.execute(turn)
+            failed |= turn.status not in ("SUCCESS",) and not (turn.status == "REFUSED" and not turn.error)
+            print()
+    except KeyboardInterrupt:
+        print("\ninterrupted: the robot was stopped", file=sys.stderr)
+        return 130
+    finally:
+        pipeline.robot.close()
+    return 1 if failed else 0

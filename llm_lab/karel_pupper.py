@@ -1,0 +1,25 @@
+"""KarelPupper(mode="mock" | "sim" | "real"): the lab's high-level robot API.
+
+    robot = KarelPupper(mode="mock")
+    robot.stand(); robot.move_forward(); robot.turn_left(); robot.wave(); robot.sit(); robot.stop()
+
+mock prints "[MOCK PUPPER] ..."; sim drives the ROS 2 simulator (start `python -m pupper_bt.sim`
+first) through the ROS 2 bridge; real is the same bridge on the real robot's topics - only under
+instructor supervision, after the simulator works (see README.md). Each method runs one command to
+completion, with its timeout and STOP fallback, using the speeds in commands_config.json.
+"""
+
+import _pupper_path  # noqa: F401
+from pupper_bt import KarelPupper as _KarelPupper, load_config
+
+from _pupper_path import CONFIG_PATH
+
+__all__ = ["KarelPupper"]
+
+
+class KarelPupper(_KarelPupper):
+    """pupper_bt's KarelPupper, configured from this folder's commands_config.json."""
+
+    def __init__(self, mode="mock", **options):
+        options.setdefault("config", load_config(CONFIG_PATH))
+        super().__init__(mode, **options)

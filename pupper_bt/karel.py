@@ -1,0 +1,134 @@
+"""The lab's KarelPupper API: one method per command, each run to completion through a tree.
+
+``KarelPupper(mode="mock")`` prints ``[MOCK PUPPER] ...``; ``mode="sim"`` drives the ROS 2 simulator
+(``python -m pupper_bt.sim``) through the ROS 2 bridge backend; ``mode="real"`` is the same bridge
+aimed at the real robot's topics (see the README before using it). Every method, and
+:func:`execute_commands`, goes through ``build_tree()`` and the ``Executive``, so the lab's scripts
+get the same timeouts, STOP fallbacks and always-stop-on-exit as the CLI.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import Callable, Iterable, Literal
+
+from .backends import make_backend
+from .backends.base import Backend, ensure_stopped
+from .clock import Clock, FakeClock, MonotonicClock
+from .commands import Command, CommandConfig, load_config
+from .compiler import build_tree
+from .executive import ExecutionReport, Executive
+from .sanitize import Plan
+
+__all__ = ["KarelPupper", "execute_commands", "MODES"]
+
+log = logging.getLogger("pupper_bt")
+
+MODES = ("mock", "sim", "real")
+Mode = Literal["mock", "sim", "real"]
+
+
+class KarelPupper:
+    """A robot you call methods on: ``robot.stand(); robot.move_forward(); robot.sit()``.
+
+    Each call blocks until the command finished, failed or timed out, and returns its
+    ExecutionReport. Nothing is connected until the first command (constructors have no side
+    effects). Mock mode runs in simulated time, so it prints at once; sim and real run in real time.
+    """
+
+    def __init__(
+        self,
+        mode: Mode = "mock",
+        *,
+        config: CommandConfig | None = None,
+        clock: Clock | None = None,
+        backend: Backend | None = None,
+        echo: Callable[[str], None] | None = print,
+        namespace: str = "",
+        rate_hz: float = 20.0,
+    ) -> None:
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
+        self.mode = mode
+        self.config = config if config is not None else load_config()
+        self.clock = clock if clock is not None else (FakeClock() if mode == "mock" else MonotonicClock())
+        if backend is None:
+            if mode == "mock":
+                backend = make_backend("mock", clock=self.clock, config=self.config, echo=echo)
+            else:
+                backend = make_backend("ros2", clock=self.clock, config=self.config, namespace=namespace)
+        self.backend = backend
+        self._rate_hz = rate_hz
+        self._connected = False
+        self._first_event = 0
+        self.last_report: ExecutionReport | None = None
+
+    def build(self, commands: Plan | Iterable[Command | str], *, name: str = "plan"):
+        """The tree for ``commands`` on this robot (nothing runs: trees are built without side effects)."""
+        return build_tree(commands, backend=self.backend, clock=self.clock, config=self.config, name=name)
+
+    def run(self, commands: Plan | Iterable[Command | str]) -> ExecutionReport:
+        """Run ``commands`` (already validated) as one plan; the robot ends stopped on any failure."""
+        return self.run_tree(self.build(commands))
+
+    def run_tree(self, root) -> ExecutionReport:
+        """Tick ``root`` to completion; connects to the robot on first use."""
+        if not self._connected:
+            self.backend.connect()
+            self._connected = True
+        self._first_event = len(self.backend.events)
+        self.last_report = None
+        report = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz).run(root)
+        self.last_report = report
+        if not report.ok:
+            log.warning("plan %s: %s", report.status, report.reason)
+        return report
+
+    @property
+    def events_this_run(self) -> tuple[str, ...]:
+        """What the robot was told during the latest run, even if it was interrupted."""
+        return tuple(self.backend.events[self._first_event:])
+
+    def stand(self) -> ExecutionReport:
+        return self.run([Command.STAND])
+
+    def sit(self) -> ExecutionReport:
+        return self.run([Command.SIT])
+
+    def wave(self) -> ExecutionReport:
+        return self.run([Command.WAVE])
+
+    def move_forward(self) -> ExecutionReport:
+        return self.run([Command.MOVE_FORWARD])
+
+    def move_backward(self) -> ExecutionReport:
+        return self.run([Command.MOVE_BACKWARD])
+
+    def turn_left(self) -> ExecutionReport:
+        return self.run([Command.TURN_LEFT])
+
+    def turn_right(self) -> ExecutionReport:
+        return self.run([Command.TURN_RIGHT])
+
+    def stop(self) -> ExecutionReport:
+        return self.run([Command.STOP])
+
+    def close(self) -> None:
+        """Release the backend, stopping the robot first unless the last run ended cleanly
+        (a finished plan has already brought every motion to zero). Safe to call twice."""
+        if self._connected:
+            if self.last_report is None or not self.last_report.ok:
+                ensure_stopped(self.backend)
+            self.backend.close()
+            self._connected = False
+
+    def __enter__(self) -> "KarelPupper":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def execute_commands(robot: KarelPupper, commands: Plan | Iterable[Command | str]) -> ExecutionReport:
+    """The lab's ``execute_commands(robot, commands)``: run validated commands as one tree."""
+    return robot.run(commands)

@@ -1,0 +1,185 @@
+"""One utterance, end to end, with its record: the loop every front end (CLI, lab scripts, your robot
+program) runs.
+
+    pipeline = Pipeline(parser=RuleParser(), robot=KarelPupper("mock"))
+    turn = pipeline.say("turn left and sit")        # plan, execute, log
+    turn.status, turn.plan.names, turn.report.events
+
+A front end that wants to show the plan before the robot moves calls the two halves itself:
+``turn = pipeline.plan_text(text)``, show it, then ``pipeline.execute(turn)``. Whatever happens
+(refusal, parser failure, bad audio, Ctrl+C) ``execute()`` appends the turn's record to the
+utterance log before returning or re-raising, so nothing said is ever lost.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Callable
+
+import py_trees
+
+from .compiler import LanguageToTree, clean_utterance
+from .errors import InputError, ParserError, PupperError
+from .executive import ExecutionReport
+from .history import append_record
+from .karel import KarelPupper
+from .parsers.base import Parser
+from .sanitize import Plan
+
+__all__ = ["Turn", "Pipeline"]
+
+log = logging.getLogger("pupper_bt")
+
+
+@dataclass(frozen=True)
+class Turn:
+    """Everything one utterance became. ``status`` is None until executed; ``error`` is a one-line
+    message when something went wrong (``error_kind``: "input", "parser" or "backend")."""
+
+    input: str
+    text: str | None
+    plan: Plan
+    parser: str | None = None
+    raw: str | None = None
+    transcript: Any = None
+    status: str | None = None
+    report: ExecutionReport | None = None
+    error: str | None = None
+    error_kind: str | None = None
+    extra: dict = field(default_factory=dict)
+
+    def record(self) -> dict:
+        """The JSON-ready record (the CLI's --json object and the utterance log's line)."""
+        transcript = None
+        if self.transcript is not None:
+            t = self.transcript
+            transcript = {"text": t.text, "confidence": round(t.confidence, 3),
+                          "language": t.language, "duration_s": round(t.duration_s, 3)}
+        report = self.report
+        return {
+            "input": self.input, "text": self.text, "transcript": transcript, "parser": self.parser,
+            "raw": self.raw, "commands": self.plan.names, "rejected": list(self.plan.rejected),
+            "reason": self.plan.reason or (report.reason if report and report.reason else None),
+            "status": self.status, "events": list(report.events) if report else [],
+            "outcomes": [
+                {"command": o.command.value, "status": o.status, "reason": o.reason,
+                 "elapsed_s": round(o.elapsed_s, 3)} for o in report.outcomes
+            ] if report else [],
+            "error": self.error, **self.extra,
+        }
+
+
+class Pipeline:
+    """Parser + robot (+ transcriber) + utterance log, passed in at construction.
+
+    ``history``: a path for the utterance log, None for the default location, False for none.
+    ``transcriber``: anything with ``transcribe(path) -> Transcript`` (needed only for audio).
+    """
+
+    def __init__(
+        self,
+        *,
+        parser: Parser | None,
+        robot: KarelPupper,
+        transcriber: Any = None,
+        history: str | Path | None | bool = None,
+    ) -> None:
+        self.parser = parser
+        self.robot = robot
+        self.transcriber = transcriber
+        self.history = history
+        self.last_turn: Turn | None = None
+
+    # -- planning (nothing moves) -------------------------------------------------------------
+    def plan_text(self, text: str | bytes, *, input: str = "text", transcript: Any = None) -> Turn:
+        shown = text[:200] if isinstance(text, str) else None  # kept even if refused, bounded
+        try:
+            text = clean_utterance(text)
+        except InputError as exc:
+            return Turn(input, shown, Plan.stop(str(exc)), transcript=transcript, error=str(exc),
+                        error_kind="input")
+        if self.parser is None:
+            raise ValueError("this pipeline has no parser: pass parser= to plan text")
+        compiler = LanguageToTree(parser=self.parser, backend=self.robot.backend,
+                                  clock=self.robot.clock, config=self.robot.config)
+        try:
+            raw, plan = compiler.plan(text)
+        except ParserError as exc:
+            return Turn(input, text, Plan.stop(f"parser failed: {exc}"), parser=self.parser.name,
+                        transcript=transcript, error=str(exc), error_kind="parser")
+        return Turn(input, text, plan, parser=self.parser.name, raw=raw, transcript=transcript)
+
+    def plan_audio(self, path: str | Path) -> Turn:
+        """Transcribe, then plan the words. Audio that was not understood is a STOP, never a guess."""
+        if self.transcriber is None:
+            raise ValueError("this pipeline has no transcriber: pass transcriber= to plan audio")
+        try:
+            transcript = self.transcriber.transcribe(path)
+        except InputError as exc:
+            return Turn("audio", None, Plan.stop(str(exc)), error=str(exc), error_kind="input")
+        if not transcript.understood:
+            return Turn("audio", transcript.text, Plan.stop(
+                "didn't catch that: speak clearly and try again, or use --text"), transcript=transcript)
+        return self.plan_text(transcript.text, input="audio", transcript=transcript)
+
+    def plan_commands(self, plan: Plan, *, name: str) -> Turn:
+        """A trusted plan (a tree file): no parser involved."""
+        return Turn("tree", None, plan, parser="tree", extra={"tree": name})
+
+    def tree(self, turn: Turn, *, name: str = "plan") -> py_trees.behaviour.Behaviour:
+        return self.robot.build(turn.plan, name=name)
+
+    # -- execution ---------------------------------------------------------------------------
+    def execute(
+        self,
+        turn: Turn,
+        *,
+        root: py_trees.behaviour.Behaviour | None = None,
+        dry_run: bool = False,
+        before_run: Callable[[], None] | None = None,
+    ) -> Turn:
+        """Run the turn's plan (unless its input was unusable or ``dry_run``), log it, return it.
+
+        Unusable input never reaches the robot; a refused plan runs its STOP. Ctrl+C and backend
+        errors are logged, then re-raised (the executive has already stopped the robot).
+        """
+        try:
+            if turn.error_kind == "input":
+                turn = replace(turn, status="REFUSED")
+            elif dry_run:
+                turn = replace(turn, status="REFUSED" if turn.plan.refused else "DRY_RUN")
+            else:
+                if before_run is not None:
+                    before_run()
+                report = self.robot.run_tree(root if root is not None else self.tree(turn))
+                describe = getattr(self.robot.backend, "describe", None)
+                extra = {**turn.extra, **(describe() if callable(describe) else {})}
+                status = "REFUSED" if turn.plan.refused else report.status
+                turn = replace(turn, status=status, report=report, extra=extra)
+        except KeyboardInterrupt:
+            turn = replace(turn, status="PREEMPTED", error="interrupted: the robot was stopped",
+                           report=self.robot.last_report)
+            raise
+        except PupperError as exc:
+            turn = replace(turn, status="FAILURE", error=str(exc), error_kind="backend")
+            raise
+        finally:
+            self.last_turn = turn
+            self._log(turn)
+        return turn
+
+    def say(self, text: str) -> Turn:
+        return self.execute(self.plan_text(text))
+
+    def hear(self, path: str | Path) -> Turn:
+        return self.execute(self.plan_audio(path))
+
+    def _log(self, turn: Turn) -> None:
+        if self.history is False:
+            return
+        record = turn.record()
+        if turn.status == "PREEMPTED" and not record["events"]:
+            record["events"] = list(self.robot.events_this_run)
+        append_record(record, None if self.history in (None, True) else self.history)
