@@ -43,20 +43,26 @@ def show(turn, parser_label):
     print(f"Validated commands: {validated}" + (f"  (refused: {turn.plan.reason})" if turn.plan.refused else ""))
 
 
+def failed(turn):
+    """A turn the script should report with a non-zero exit: the robot failed or a part was down.
+    A refusal (an unsafe request turned into STOP) is the pipeline working, not a failure."""
+    return turn.status == "FAILURE" or turn.error_kind in ("parser", "backend")
+
+
 def run_loop(pipeline, argv, parser_label, prompt="Command> "):
     """Plan, show and execute each utterance; returns the exit code (1 if any plan failed)."""
-    failed = False
+    any_failed = False
     try:
         for text in utterances(argv, prompt):
             print(f"User command: {text}")
             turn = pipeline.plan_text(text)
             show(turn, parser_label)
             turn = pipeline.execute(turn)
-            failed |= turn.status not in ("SUCCESS",) and not (turn.status == "REFUSED" and not turn.error)
+            any_failed |= failed(turn)
             print()
     except KeyboardInterrupt:
         print("\ninterrupted: the robot was stopped", file=sys.stderr)
         return 130
     finally:
         pipeline.robot.close()
-    return 1 if failed else 0
+    return 1 if any_failed else 0

@@ -21,6 +21,7 @@ from .errors import (
     TreeFileError,
 )
 from .executive import ExecutionReport, Executive
+from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .parsers import MockParser, Parser, make_parser
 from .parsers.rules import RuleParser
@@ -64,6 +65,7 @@ __all__ = [
     "Turn",
     "build_tree",
     "clean_utterance",
+    "evaluate",
     "execute_commands",
     "guarded",
     "load_config",

@@ -8,15 +8,15 @@ how long it runs, how long it may take before it counts as failed) are data, loa
 
 from __future__ import annotations
 
-import json
 from enum import Enum
 from importlib import resources
 from pathlib import Path
 from typing import Literal, Mapping
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from .errors import ConfigError
+from .jsonfile import load_model
 
 __all__ = ["Command", "CommandSpec", "CommandConfig", "load_config", "DEFAULT_CONFIG_PATH"]
 
@@ -133,22 +133,5 @@ def load_config(path: str | Path | None = None) -> CommandConfig:
     ``commands_config.json`` sees which one.
     """
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
-    try:
-        data = json.loads(source.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise ConfigError(f"config file {source} not found: check the --config path") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"cannot read config file {source}: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise ConfigError(
-            f"config file {source} is not valid JSON (line {exc.lineno}, column {exc.colno}): {exc.msg}"
-        ) from exc
-    try:
-        return CommandConfig.model_validate(data)
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-        raise ConfigError(
-            f"config file {source}: field {where}: {first['msg']} "
-            f"({exc.error_count()} problem(s); compare with {DEFAULT_CONFIG_PATH})"
-        ) from exc
+    return load_model(source, CommandConfig, error=ConfigError, what="config file",
+                      hint=f"check the --config path (the default is {DEFAULT_CONFIG_PATH})")

@@ -16,10 +16,11 @@ import json
 from pathlib import Path
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, ValidationError
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from .commands import Command
 from .errors import TreeFileError
+from .jsonfile import load_model
 from .sanitize import Plan
 
 __all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "MAX_TREE_COMMANDS", "TREE_FORMAT"]
@@ -81,23 +82,8 @@ class TreeFile(BaseModel):
 
 def load_tree(path: str | Path) -> TreeFile:
     """Read and validate a tree file; TreeFileError names the file and the offending field."""
-    path = Path(path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError as exc:
-        raise TreeFileError(f"tree file {path} not found: see trees/ for examples") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise TreeFileError(f"cannot read tree file {path}: {exc}") from exc
-    except json.JSONDecodeError as exc:
-        raise TreeFileError(
-            f"tree file {path} is not valid JSON (line {exc.lineno}, column {exc.colno}): {exc.msg}"
-        ) from exc
-    try:
-        tree = TreeFile.model_validate(data)
-    except ValidationError as exc:
-        first = exc.errors()[0]
-        where = ".".join(str(p) for p in first["loc"]) or "(top level)"
-        raise TreeFileError(f"tree file {path}: field {where}: {first['msg']}") from exc
+    tree = load_model(Path(path), TreeFile, error=TreeFileError, what="tree file",
+                      hint="see trees/ for examples")
     tree.commands()  # expansion limits are part of validity
     return tree
 

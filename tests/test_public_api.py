@@ -14,7 +14,7 @@ EXPECTED = {
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
     "Executive", "FakeClock", "InputError", "KarelPupper", "LanguageToTree", "MockBackend", "MockParser",
     "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Progress", "PupperError", "RuleParser",
-    "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "execute_commands", "guarded",
+    "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "evaluate", "execute_commands", "guarded",
     "load_config", "make_parser", "sanitize_commands", "__version__",
 }
 
