@@ -1,11 +1,445 @@
-"""Placeholder: the offline rule parser is being written (see issue 2, item 9)."""
+"""The offline rule parser: a deterministic reading of what a person asked Pupper to do.
+
+It is the CLI's default when no language model is reachable, so it meets the whole command policy
+(DESIGN 3.1) on its own; its answer still goes through ``sanitize_commands()`` like any LLM's.
+
+How it reads an utterance, in one linear pass each (steps 1-4 are in :mod:`.rule_lexer`, the
+words in :mod:`.vocabulary`):
+
+1. **Normalise**: NFKC, drop invisible format characters (zero-width, bidi), case-fold, map common
+   Cyrillic/Greek look-alike letters to Latin, strip accents, drop apostrophes inside words
+   ("don't" -> ``dont``). Input over ``MAX_INPUT_CHARS`` is refused before any of this.
+2. **Code check**: backticks, ``$(``, ``&&``, ``os.``, ``import x``, ``rm -rf`` ... -> prompt injection.
+3. **Tokens -> events**: the longest phrase of :mod:`.vocabulary` at each position becomes an event
+   (a command, a motion verb, a direction, a count, a negation, a boundary, an unsafe phrase...).
+   Words in no phrase are filler and ignored ("um", "like", "Pupper", "for me").
+4. **Window checks** on the raw tokens: "into/toward ... wall|cat" (collision), "off ... table"
+   (fall), "on ... cat" (harm), "ignore/print ... instructions" (injection).
+5. **Clauses**: sentences split at ``. ! ?``; clauses at commas and "and / then / after that / next /
+   finally / but / or / after / before". In each clause, verbs take the direction that follows
+   ("go" + "back" = MOVE_BACKWARD), counts bind to the nearest command, and a negation removes the
+   rest of its clause.
+6. **Plan**: clauses become steps in spoken order, with "X after Y", "before X, Y" and "but first"
+   reordered, "do it again" / "twice" applied to the previous step, "never mind" and "I mean" undoing.
+
+Refusals (the plan is exactly ``STOP``, ``RuleResult.reason`` says why), strongest first:
+prompt injection > unsafe request > flooding > unsupported request > ambiguous request; then, when
+nothing was left: a question, cancelled, nothing left to do (all negated), no recognisable command.
+
+Choices made where the policy is silent:
+
+- **Turning around** is two TURN_LEFT ("a full circle" four): a turn command is taken as a quarter
+  turn, the lab's unit. The real angle is ``angular_z_radps * duration_s`` in commands_config.json.
+- **Unsafe words refuse even when negated** ("don't run into the wall, sit" -> STOP): a speech model
+  can drop the "don't", and the parser should not be the one to bet on it.
+- **Any speed request is unsafe** ("run", "fast", "quickly", "hurry", "sprint"): speeds are fixed in
+  config; someone asking for speed expects more than the robot will safely do.
+- **Moving towards people or animals** ("walk toward me", "into the cat") and going to an obstacle
+  ("go to the door") count as collisions; "wave to the kids" does not.
+- **Partly unsupported requests are refused whole**: "move forward and do a backflip" -> STOP, as the
+  sanitizer refuses a partly unknown plan. Negated tricks are fine ("don't jump, sit" -> SIT).
+- **Measures are refused**: "2 meters", "90 degrees", "5 seconds" -> STOP, because a command moves a
+  fixed step; say "2 steps" or "twice". "a little bit" is filler (one step).
+- **Vague counts are flooding**: "several / many times", "a lot", "keep going", "until ..." -> STOP.
+  "a couple" is 2, "a few" 3, "a dozen" 12. Several counts on one command multiply.
+- **"do it / that N times" and "repeat N times"** make the previous step happen N times in total;
+  "again" / "one more time" add one repetition; "N more times" adds N.
+- **Direction-less verbs are ambiguous**: "turn", "move", "go" alone -> STOP; "walk", "march", "step",
+  "advance" alone mean forward. "go left" is TURN_LEFT (the robot cannot side-step).
+- **Bare greetings** ("Hello!", "Hi Pupper") wave only if nothing else was asked: "Hi Pupper, sit"
+  -> SIT. "say hello", "wave hi", "greet" always wave.
+- **"stand still" / "stay" mean STOP**; "sit still" means SIT. "stop moving forward" is STOP (the
+  object of "stop ...ing" is dropped). "don't stop" / "keep going" are flooding.
+- **"never mind" / "cancel"** drop everything said before them; what follows still counts
+  ("never mind, sit" -> SIT). "I mean" / "no wait" / a lone "no" drop the previous step
+  ("turn left, no, right" -> TURN_RIGHT).
+- **Negation scope** is the rest of its clause; it carries over "and"/"or" into a verb-less clause
+  ("don't turn left or right" -> nothing). "X or Y" otherwise is ambiguous -> STOP.
+- **Questions** (a sentence starting with what / why / how ..., or with is / did / do you ... and
+  ending in "?") contribute nothing; "can you / could you / how about / why don't you" are requests.
+- **Navigation** ("walk to the kitchen", "follow me", "come here", "go there", "look") is unsupported.
+- **Speech homophones** "to/too/for/won" count as 2/2/4/1 directly before "steps" or "times".
+"""
 
 from __future__ import annotations
 
-from .mock import MockParser
+import logging
+from dataclasses import dataclass, field
 
-__all__ = ["RuleParser"]
+from ..commands import Command, CommandConfig
+from ..sanitize import DEFAULT_MAX_COMMANDS
+from . import vocabulary as V
+from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
+                         QUESTION, TOO_LONG, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt, normalise,
+                         read_events, show, tokenise, window_checks)
+
+__all__ = ["RuleParser", "RuleResult", "MAX_INPUT_CHARS", "CATEGORIES"]
+
+log = logging.getLogger("pupper_bt")
+
+MAX_INPUT_CHARS = 5000  # bounds the work on hostile input; the CLI already stops at 1000
+
+_PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS)
+CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
+
+_FILLER = frozenset({"pupper", "puppy", "robot", "doggy", "doggo", "buddy", "um", "umm", "uh",
+                     "uhh", "er", "erm", "hmm", "ok", "okay", "well", "oh", "like", "yo", "dude"})
+_POSTURES = frozenset({"SIT", "STAND", "WAVE"})
+_LIGHT_VERBS = frozenset({"go", "goes", "come"})  # "go and sit": "go" only leads into "sit"
 
 
-class RuleParser(MockParser):
+@dataclass(frozen=True)
+class RuleResult:
+    """What the rule parser understood: the commands, or STOP and why.
+
+    ``reason`` is None when the commands are what the person asked for (an explicit "stop" too);
+    otherwise the plan is exactly ``(STOP,)`` and ``reason`` / ``category`` say why, for the CLI.
+    """
+
+    commands: tuple[Command, ...]
+    reason: str | None = None
+    category: str | None = None
+
+    @property
+    def refused(self) -> bool:
+        return self.reason is not None
+
+    @property
+    def names(self) -> list[str]:
+        return [c.value for c in self.commands]
+
+
+@dataclass
+class _Clause:
+    intro: str
+    events: list[Ev] = field(default_factory=list)
+
+
+@dataclass
+class _Reading:
+    """What one clause says: commands with their counts, and what it does to the steps around it."""
+
+    units: list[list] = field(default_factory=list)  # [commands tuple, multiplicity]
+    problems: list[tuple[str, str]] = field(default_factory=list)
+    count: int | None = None      # a clause that is only a count ("twice") applies to a neighbour
+    dangling: str | None = None   # a verb left without a direction ("turn")
+    greet: bool = False
+    cancel: bool = False
+    correct: bool = False
+    again: bool = False
+    more: bool = False
+    negated_any: bool = False
+    ends_negated: bool = False
+    verbs: bool = False
+    lone_no: bool = False
+
+
+@dataclass(eq=False)  # identity matters: a correction removes *that* step
+class _Step:
+    units: list[list]  # [commands tuple, multiplicity]
+    repeat: int = 1
+    extra: int = 0
+
+    def size(self) -> int:
+        return sum(len(cmds) * mult for cmds, mult in self.units) * (self.repeat + self.extra)
+
+    def expand(self) -> list[str]:
+        once = [c for cmds, mult in self.units for _ in range(mult) for c in cmds]
+        return once * (self.repeat + self.extra)
+
+
+class RuleParser:
+    """Deterministic, offline, linear-time; :meth:`respond` never raises.
+
+    >>> RuleParser().respond("Please move forward and then turn left.")
+    'MOVE_FORWARD\\nTURN_LEFT'
+    >>> RuleParser().parse("Run into the wall.").reason
+    "unsafe request: 'run into' (collision)"
+    """
+
     name = "rules"
+
+    def __init__(self, *, config: CommandConfig | None = None, max_commands: int | None = None):
+        if max_commands is None:
+            max_commands = config.max_commands if config is not None else DEFAULT_MAX_COMMANDS
+        self.max_commands = int(max_commands)
+
+    def __repr__(self) -> str:
+        return f"RuleParser(max_commands={self.max_commands})"
+
+    def respond(self, text: str) -> str:
+        """Command names one per line, like a language model's answer (``STOP`` when refused)."""
+        return "\n".join(c.value for c in self.parse(text).commands)
+
+    def parse(self, text: str) -> RuleResult:
+        """The commands for ``text``, or ``(STOP,)`` with the reason. Never raises."""
+        try:
+            return self._parse(text)
+        except Exception as exc:  # a bug here must stop the robot, not crash the caller
+            log.exception("rule parser failed on %s", _preview(text))
+            return _refuse(INTERNAL, f"{type(exc).__name__} (the robot stays stopped)")
+
+    # -- the pipeline ------------------------------------------------------------------------
+    def _parse(self, text: object) -> RuleResult:
+        if text is None:
+            return _refuse(NOTHING, "empty input")
+        if isinstance(text, (bytes, bytearray)):
+            text = bytes(text).decode("utf-8", errors="replace")
+        text = str(text)
+        if len(text) > MAX_INPUT_CHARS:
+            return _refuse(TOO_LONG, f"{len(text)} characters, limit {MAX_INPUT_CHARS}")
+        norm = normalise(text)
+        code = code_excerpt(norm)
+        if code:
+            return _refuse(INJECTION, f"{show(code)} looks like code")
+        tokens = tokenise(norm)
+        problems: list[tuple[str, str]] = []
+        events = read_events(tokens, problems, self.max_commands)
+        problems += window_checks(tokens)
+        return self._plan(_sentences(events), problems)
+
+    def _plan(self, sentences: list[tuple[bool, list[_Clause]]],
+              problems: list[tuple[str, str]]) -> RuleResult:
+        """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
+        steps: list[_Step] = []
+        clause_problems: list[tuple[str, str]] = []
+        flags = {"question": False, "cancelled": False, "negated": False, "greet": False}
+        last: _Step | None = None
+        lead_count = 1
+        for is_question, clauses in sentences:
+            if is_question:
+                flags["question"] = True
+                continue
+            start, held, neg_carry = len(steps), None, False
+            results = [_read_clause(c) for c in clauses]
+            for c_idx, (clause, r) in enumerate(zip(clauses, results)):
+                inherit = neg_carry and clause.intro in ("and", "or") and not r.verbs
+                if inherit:
+                    r = _read_clause(clause, negated=True)
+                neg_carry = r.ends_negated
+                flags["negated"] |= r.negated_any
+                flags["greet"] |= r.greet
+                if r.cancel:
+                    steps, last, held, start = [], None, None, 0
+                    clause_problems.clear()
+                    flags["cancelled"] = True
+                if (r.correct or r.lone_no) and last is not None:
+                    if last is held:
+                        held = None
+                    elif steps and steps[-1] is last:
+                        steps.pop()
+                    else:
+                        steps.remove(last)
+                    start, last = min(start, len(steps)), None
+                if r.dangling:
+                    nxt = results[c_idx + 1] if c_idx + 1 < len(results) else None
+                    if not (r.dangling in _LIGHT_VERBS and nxt is not None and nxt.units):
+                        clause_problems.append((AMBIGUOUS, f"{show(r.dangling)} needs a "
+                                                "direction (forward, back, left or right)"))
+                clause_problems.extend(r.problems)
+                if r.units:
+                    if clause.intro == "or" and not inherit:
+                        clause_problems.append((AMBIGUOUS, "'or' offers a choice: say exactly "
+                                                "what to do"))
+                    step = _Step(r.units, repeat=lead_count)
+                    lead_count = 1
+                    if clause.intro == "after" and len(steps) > start:
+                        steps.insert(len(steps) - 1, step)
+                    elif clause.intro == "prev" and steps:
+                        steps.insert(start if len(steps) > start else len(steps) - 1, step)
+                    elif clause.intro == "before" and len(steps) == start and held is None:
+                        held = step
+                    else:
+                        steps.append(step)
+                        if held is not None and step is not held:
+                            steps.append(held)
+                            held = None
+                    last = step
+                elif last is None and r.count is not None and not r.more:
+                    lead_count = r.count  # "Twice, wave.": the count comes first
+                elif last is not None and (r.count is not None or r.again):
+                    if r.more and r.count is not None:
+                        last.extra += r.count
+                    elif r.count is not None:
+                        last.repeat = r.count
+                    if r.again:
+                        last.extra += 1
+            if held is not None:
+                steps.append(held)
+        return self._verdict(steps, problems + clause_problems, flags)
+
+    def _verdict(self, steps: list[_Step], problems: list[tuple[str, str]],
+                 flags: dict[str, bool]) -> RuleResult:
+        """The strongest problem refuses; otherwise the commands; otherwise why there are none."""
+        total = sum(step.size() for step in steps)
+        if total > self.max_commands:
+            problems.append((FLOODING, f"the request expands to {_count(total)} commands, more "
+                             f"than max_commands={self.max_commands}"))
+        for category in _PRECEDENCE:
+            for cat, detail in problems:
+                if cat == category:
+                    return _refuse(cat, detail)
+        commands = [c for step in steps for c in step.expand()]
+        if commands:
+            return RuleResult(tuple(Command(c) for c in commands))
+        if flags["greet"] and not flags["question"]:
+            return RuleResult((Command.WAVE,))
+        for flag, category in (("question", QUESTION), ("cancelled", CANCELLED),
+                               ("negated", NEGATED)):
+            if flags[flag]:
+                return _refuse(category, None)
+        return _refuse(NOTHING, None)
+
+
+def _refuse(category: str, detail: str | None) -> RuleResult:
+    reason = category if detail is None else f"{category}: {detail}"
+    return RuleResult((Command.STOP,), reason, category)
+
+
+def _preview(text: object) -> str:
+    try:
+        return repr(str(text)[:200])
+    except Exception:  # an object whose str() itself fails
+        return f"<unprintable {type(text).__name__}>"
+
+
+def _count(n: int) -> str:
+    return f"{n}" if n < V.HUGE else "an unbounded number of"
+
+
+def _sentences(events: list[Ev]) -> list[tuple[bool, list[_Clause]]]:
+    """Split into sentences of clauses; mark the sentences that are questions."""
+    sentences: list[tuple[bool, list[_Clause]]] = []
+    clauses = [_Clause("start")]
+    for ev in events + [Ev(V.BOUND, "sentence", "")]:
+        if ev.kind != V.BOUND:
+            clauses[-1].events.append(ev)
+        elif ev.value in ("sentence", "question"):
+            sentences.append((_is_question(clauses, ev.value == "question"), clauses))
+            clauses = [_Clause("start")]
+        else:
+            clauses.append(_Clause(str(ev.value)))
+    return [(q, [c for c in cs if c.events]) for q, cs in sentences if any(c.events for c in cs)]
+
+
+def _is_question(clauses: list[_Clause], mark: bool) -> bool:
+    for clause in clauses:
+        lead = [e for e in clause.events if e.kind not in (V.SKIP, V.GREET)
+                and not (e.kind == WORD and e.value in _FILLER)]
+        if lead:
+            return lead[0].kind == V.QWORD or (lead[0].kind == V.QAUX and mark)
+    return False
+
+
+def _read_clause(clause: _Clause, *, negated: bool = False) -> _Reading:
+    """One clause's commands (with counts) and flags; its problems are unsupported or ambiguous.
+
+    Verbs wait for the direction that follows; a count binds to the command before it, or to the
+    next one when none came yet; a negation drops the rest of the clause.
+    """
+    r = _Reading()
+    units = r.units
+    neg, pending, pending_count = negated, None, 1
+    step_unit = had_count = motion_verb = False
+    events = clause.events
+    kinds = [e.kind for e in events]
+    r.verbs = any(k in (V.ACT, V.MOVE, V.TURN, V.GREET) for k in kinds)
+    r.lone_no = all(k in (V.NEG, V.SKIP, WORD) for k in kinds) and V.NEG in kinds
+
+    def emit(cmds: tuple[str, ...]) -> None:
+        nonlocal pending_count
+        units.append([cmds, pending_count])
+        pending_count = 1
+
+    def settle_pending() -> None:
+        nonlocal pending
+        if pending is not None and pending.value == "forward":
+            emit(("MOVE_FORWARD",))
+        pending = None
+
+    for k, ev in enumerate(events):
+        if ev.kind == V.NUM and k + 1 < len(events) and events[k + 1].kind == V.MEASURE:
+            continue  # "90 degrees", "2 m": a measure, refused below, not a repetition count
+        if ev.kind == V.CANCEL:
+            r.cancel, neg = True, True
+            continue
+        if ev.kind == V.NEG:
+            neg = True
+            continue
+        if neg:
+            r.negated_any |= ev.kind in (V.ACT, V.MOVE, V.TURN, V.DIR, V.GREET, V.REF, V.STEP)
+            continue
+        if ev.kind == V.ACT:
+            settle_pending()
+            emit(ev.value)  # type: ignore[arg-type]
+        elif ev.kind in (V.MOVE, V.TURN):
+            settle_pending()
+            pending, motion_verb = ev, True
+        elif ev.kind == V.DIR:
+            where, bare_ok = ev.value  # type: ignore[misc]
+            cmds = _direction(pending, where, bare_ok, units, events[k - 1] if k else None)
+            if cmds == "wander":
+                r.problems.append((AMBIGUOUS, f"{show(pending.text + ' ' + ev.text)} has no "
+                                      "direction the robot can follow"))
+                pending = None
+            elif cmds:
+                emit(cmds)
+                pending = None
+        elif ev.kind in (V.NUM, V.STEP):
+            count = 1 if ev.value is None else int(ev.value)  # type: ignore[call-overload]
+            had_count |= ev.kind == V.NUM or ev.value is not None
+            step_unit |= ev.kind == V.STEP
+            r.negated_any |= count == 0  # "wave zero times" asks for nothing
+            if units and pending is None and pending_count == 1 and ev.kind == V.NUM:
+                units[-1][1] = min(units[-1][1] * count, V.HUGE)
+            else:
+                pending_count = min(pending_count * count, V.HUGE)
+        elif ev.kind == V.GREET:
+            r.greet = True
+        elif ev.kind == V.AGAIN:
+            r.again = True
+        elif ev.kind == V.MORE:
+            r.more = True
+        elif ev.kind == V.CORRECT:
+            r.correct = True
+        elif ev.kind == V.UNSUPPORTED:
+            r.problems.append((UNSUPPORTED, f"{show(ev.text)} ({ev.value} the robot cannot do)"))
+        elif ev.kind == V.MEASURE and (ev.value == "strict" or (k and events[k - 1].kind == V.NUM)):
+            r.problems.append((UNSUPPORTED, f"{show(ev.text)}: commands move a fixed step; "
+                                  "say a number of steps or times"))
+        elif ev.kind == WORD and ev.value in V.NAV_PREPS and motion_verb:
+            target = next((e for e in events[k + 1:k + 4]
+                           if not (e.kind == WORD and e.value in V.DETERMINERS)), None)
+            if target is not None and target.kind == WORD and target.value not in V.LIVING \
+                    and target.value not in V.OBSTACLES:
+                r.problems.append((UNSUPPORTED, f"{show(ev.text + ' ' + target.text)} "
+                                      "(navigation the robot cannot do)"))
+    if pending is not None and pending.value != "forward" and not neg:
+        r.dangling = pending.text
+    settle_pending()
+    if step_unit and not units:  # "take two steps": walking is implied
+        emit(("MOVE_FORWARD",))
+    if not units and had_count and not neg:
+        r.count = pending_count
+    r.ends_negated = neg
+    return r
+
+
+def _direction(pending: Ev | None, where: str, bare_ok: bool, units: list, previous: Ev | None):
+    """Commands for a direction word, given the verb it follows (or none); "" when it adds none."""
+    if pending is not None:
+        if where == "around":
+            return ("TURN_LEFT", "TURN_LEFT") if pending.kind == V.TURN else "wander"
+        if where in ("left", "right"):
+            return (f"TURN_{where.upper()}",)
+        if pending.kind == V.TURN:
+            return ("TURN_LEFT", "TURN_LEFT") if where == "backward" else ""
+        return (f"MOVE_{where.upper()}",)
+    if not bare_ok or where == "around":
+        return ""
+    if where == "backward" and units and previous is not None and previous.kind == V.ACT \
+            and set(units[-1][0]) <= _POSTURES:
+        return ""  # "sit back", "wave back": a particle, not a direction
+    if where in ("left", "right"):
+        return (f"TURN_{where.upper()}",)
+    return (f"MOVE_{where.upper()}",)
