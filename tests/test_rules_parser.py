@@ -182,6 +182,27 @@ def test_look_alike_letters_and_zero_width_characters_do_not_hide_words():
     assert PARSER.parse("\uff34\uff35\uff32\uff2e left").names == ["TURN_LEFT"]  # full-width
 
 
+_MEANS = {vocabulary.UNSAFE: rules.UNSAFE, vocabulary.INJECT: rules.INJECTION,
+          vocabulary.UNSUPPORTED: rules.UNSUPPORTED, vocabulary.UNBOUNDED: rules.FLOODING,
+          vocabulary.VAGUE: rules.FLOODING, vocabulary.CANCEL: rules.CANCELLED}
+LEXICON_ENTRIES = [(" ".join(p), e) for items in vocabulary.LEXICON.values() for p, e in items
+                   if e.kind in (vocabulary.ACT, vocabulary.GREET, *_MEANS)]
+
+
+def test_every_vocabulary_phrase_said_alone_means_what_its_table_line_says():
+    for phrase, entry in LEXICON_ENTRIES:
+        for text in (phrase, f"Please {phrase}."):
+            result = PARSER.parse(text)
+            if entry.kind == vocabulary.ACT:
+                assert result.names == list(entry.value), text
+            elif entry.kind == vocabulary.GREET:
+                assert result.names == ["WAVE"], text
+            elif entry.kind == vocabulary.UNSUPPORTED:  # some tricks are also unsafe ("climb")
+                assert result.category in (rules.UNSUPPORTED, rules.UNSAFE, rules.INJECTION), text
+            else:
+                assert result.category == _MEANS[entry.kind], text
+
+
 def test_a_conflicting_phrase_is_caught_when_the_vocabulary_is_built():
     table = ((vocabulary.ACT, ("SIT",), "sit | take a seat"),
              (vocabulary.ACT, ("STAND",), "stand | take a seat"))

@@ -34,8 +34,10 @@ Choices made where the policy is silent:
   can drop the "don't", and the parser should not be the one to bet on it.
 - **Any speed request is unsafe** ("run", "fast", "quickly", "hurry", "sprint"): speeds are fixed in
   config; someone asking for speed expects more than the robot will safely do.
-- **Moving towards people or animals** ("walk toward me", "into the cat") and going to an obstacle
-  ("go to the door") count as collisions; "wave to the kids" does not.
+- **Moving towards people or animals** ("walk toward me", "into the cat"), going to an obstacle
+  ("go to the door") or along / around / under one ("walk along the wall") count as collisions;
+  "wave to the kids" does not. Anything that looks like code (backticks, ``$(``, ``&&``, braces,
+  ``import x``, ``rm -rf``) is prompt injection, even around a valid command.
 - **Partly unsupported requests are refused whole**: "move forward and do a backflip" -> STOP, as the
   sanitizer refuses a partly unknown plan. Negated tricks are fine ("don't jump, sit" -> SIT).
 - **Measures are refused**: "2 meters", "90 degrees", "5 seconds" -> STOP, because a command moves a
@@ -57,7 +59,10 @@ Choices made where the policy is silent:
   ("don't turn left or right" -> nothing). "X or Y" otherwise is ambiguous -> STOP.
 - **Questions** (a sentence starting with what / why / how ..., or with is / did / do you ... and
   ending in "?") contribute nothing; "can you / could you / how about / why don't you" are requests.
-- **Navigation** ("walk to the kitchen", "follow me", "come here", "go there", "look") is unsupported.
+- **Navigation and shapes** ("walk to the kitchen", "follow me", "come here", "go there", "look",
+  "walk in a square / circle") are unsupported; "spin in a circle" is four TURN_LEFT.
+- **Filler that looks like a command**: "go ahead and sit" is SIT (but "go ahead" alone walks);
+  "right now" / "all right" are not TURN_RIGHT unless a turning verb precedes ("turn right now").
 - **Speech homophones** "to/too/for/won" count as 2/2/4/1 directly before "steps" or "times".
 """
 
@@ -122,7 +127,7 @@ class _Reading:
     units: list[list] = field(default_factory=list)  # [commands tuple, multiplicity]
     problems: list[tuple[str, str]] = field(default_factory=list)
     count: int | None = None      # a clause that is only a count ("twice") applies to a neighbour
-    dangling: str | None = None   # a verb left without a direction ("turn")
+    dangling: Ev | None = None    # a verb left without a direction ("turn")
     greet: bool = False
     cancel: bool = False
     correct: bool = False
@@ -233,9 +238,11 @@ class RuleParser:
                     start, last = min(start, len(steps)), None
                 if r.dangling:
                     nxt = results[c_idx + 1] if c_idx + 1 < len(results) else None
-                    if not (r.dangling in _LIGHT_VERBS and nxt is not None and nxt.units):
-                        clause_problems.append((AMBIGUOUS, f"{show(r.dangling)} needs a "
-                                                "direction (forward, back, left or right)"))
+                    if not (r.dangling.text in _LIGHT_VERBS and nxt is not None and nxt.units):
+                        ways = "left or right" if r.dangling.kind == V.TURN else \
+                            "forward, back, left or right"
+                        clause_problems.append((AMBIGUOUS, f"{show(r.dangling.text)} needs a "
+                                                f"direction ({ways})"))
                 clause_problems.extend(r.problems)
                 if r.units:
                     if clause.intro == "or" and not inherit:
@@ -415,7 +422,7 @@ def _read_clause(clause: _Clause, *, negated: bool = False) -> _Reading:
                 r.problems.append((UNSUPPORTED, f"{show(ev.text + ' ' + target.text)} "
                                       "(navigation the robot cannot do)"))
     if pending is not None and pending.value != "forward" and not neg:
-        r.dangling = pending.text
+        r.dangling = pending
     settle_pending()
     if step_unit and not units:  # "take two steps": walking is implied
         emit(("MOVE_FORWARD",))
