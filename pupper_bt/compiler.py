@@ -57,7 +57,10 @@ def clean_utterance(text: str | bytes, *, max_chars: int = MAX_UTTERANCE_CHARS) 
     text = unicodedata.normalize("NFKC", text)
     # Lone surrogates (from undecodable argv bytes) cannot be encoded or sent to a server.
     text = text.encode("utf-8", errors="replace").decode("utf-8")
-    text = "".join(ch if ch.isprintable() else " " for ch in text)
+    # Invisible format characters (zero-width space, bidi overrides) are dropped, not spaced: inside
+    # a word ("tu\u200brn left and s\u200bit") a space would split it and lose half the plan.
+    text = "".join("" if unicodedata.category(ch) == "Cf" else ch if ch.isprintable() else " "
+                   for ch in text)
     text = " ".join(text.split())
     return text
 
@@ -129,6 +132,13 @@ class LanguageToTree:
             return "", Plan.stop("empty input: nothing was said")
         raw = self.parser.respond(text)
         plan = sanitize_commands(raw, max_commands=self.config.max_commands)
+        if not plan.refused and plan.names == ["STOP"]:
+            # A parser that can say why it answered STOP (the rule parser: unsafe, injection,
+            # flooding...) turns it into a refusal with that reason; a plain "stop" has none.
+            explain = getattr(self.parser, "parse", None)
+            reason = getattr(explain(text), "reason", None) if callable(explain) else None
+            if reason:
+                plan = Plan.stop(reason)
         if plan.refused:
             log.info("plan refused (%s): %r -> %r", plan.reason, text, raw[:200])
         return raw, plan

@@ -22,7 +22,8 @@ def make_parser(name: str, **options: Any) -> Parser:
     if name == "rules":
         from .rules import RuleParser
 
-        return RuleParser()
+        # Only the config matters offline (max_commands); model/url/prompt options are for LLMs.
+        return RuleParser(config=options.get("config"))
     if name == "mock":
         return MockParser()
     raise ParserError(f"unknown parser {name!r}: choose one of {', '.join(PARSERS)}")
