@@ -24,7 +24,7 @@ from .executive import ExecutionReport, Executive
 from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .parsers import MockParser, Parser, make_parser
-from .parsers.rules import RuleParser
+from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
 
@@ -59,6 +59,7 @@ __all__ = [
     "Progress",
     "PupperError",
     "RuleParser",
+    "RuleResult",
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",

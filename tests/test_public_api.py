@@ -13,7 +13,7 @@ EXPECTED = {
     "ActionState", "Backend", "BackendError", "BaseBackend", "Clock", "Command", "CommandAction",
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
     "Executive", "FakeClock", "InputError", "KarelPupper", "LanguageToTree", "MockBackend", "MockParser",
-    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Progress", "PupperError", "RuleParser",
+    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Progress", "PupperError", "RuleParser", "RuleResult",
     "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "evaluate", "execute_commands", "guarded",
     "load_config", "make_parser", "sanitize_commands", "__version__",
 }
