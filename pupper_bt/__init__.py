@@ -21,8 +21,11 @@ from .errors import (
     TreeFileError,
 )
 from .executive import ExecutionReport, Executive
+from . import evaluate
+from .karel import KarelPupper, execute_commands
 from .parsers import MockParser, Parser, make_parser
-from .parsers.rules import RuleParser
+from .parsers.rules import RuleParser, RuleResult
+from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
 
 __version__ = "0.1.0"
@@ -44,21 +47,27 @@ __all__ = [
     "Executive",
     "FakeClock",
     "InputError",
+    "KarelPupper",
     "LanguageToTree",
     "MockBackend",
     "MockParser",
     "MonotonicClock",
     "Parser",
     "ParserError",
+    "Pipeline",
     "Plan",
     "Progress",
     "PupperError",
     "RuleParser",
+    "RuleResult",
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",
+    "Turn",
     "build_tree",
     "clean_utterance",
+    "evaluate",
+    "execute_commands",
     "guarded",
     "load_config",
     "make_parser",

@@ -48,14 +48,20 @@ def clean_utterance(text: str | bytes, *, max_chars: int = MAX_UTTERANCE_CHARS) 
         raise InputError(
             f"input is {len(text)} characters long (limit {max_chars}): say one short command"
         )
+    suspicious = sum(
+        unicodedata.category(ch) in ("Cc", "Cs", "Co") and ch not in "\t\n\r" or ch == "\ufffd"
+        for ch in text
+    )
+    if suspicious > max(2, 0.2 * len(text)):
+        raise InputError("input looks like binary data, not words: type a short command")
     text = unicodedata.normalize("NFKC", text)
-    text = "".join(ch if ch.isprintable() else " " for ch in text)
     # Lone surrogates (from undecodable argv bytes) cannot be encoded or sent to a server.
     text = text.encode("utf-8", errors="replace").decode("utf-8")
+    # Invisible format characters (zero-width space, bidi overrides) are dropped, not spaced: inside
+    # a word ("tu\u200brn left and s\u200bit") a space would split it and lose half the plan.
+    text = "".join("" if unicodedata.category(ch) == "Cf" else ch if ch.isprintable() else " "
+                   for ch in text)
     text = " ".join(text.split())
-    printable = sum(ch.isalnum() or ch.isspace() or ch in ".,;:!?'\"-()" for ch in text)
-    if text and printable < 0.5 * len(text):
-        raise InputError("input looks like binary data, not words: type a short command")
     return text
 
 
@@ -126,6 +132,13 @@ class LanguageToTree:
             return "", Plan.stop("empty input: nothing was said")
         raw = self.parser.respond(text)
         plan = sanitize_commands(raw, max_commands=self.config.max_commands)
+        if not plan.refused and plan.names == ["STOP"]:
+            # A parser that can say why it answered STOP (the rule parser: unsafe, injection,
+            # flooding...) turns it into a refusal with that reason; a plain "stop" has none.
+            explain = getattr(self.parser, "parse", None)
+            reason = getattr(explain(text), "reason", None) if callable(explain) else None
+            if reason:
+                plan = Plan.stop(reason)
         if plan.refused:
             log.info("plan refused (%s): %r -> %r", plan.reason, text, raw[:200])
         return raw, plan
