@@ -13,7 +13,9 @@ real trees on the Executive with a Ros2Backend and measures, per trial:
 * STOP:     a STOP behaviour starting while a motion runs -> the sim receives zero velocity;
 * preempt:  ``Executive.request_stop()`` mid-motion (what Ctrl+C/SIGTERM do) -> the sim receives
             zero velocity (includes waiting for the next 20 Hz tick);
-* stop():   ``backend.stop()`` called by that preemption -> the sim receives zero velocity.
+* stop():   ``backend.stop()`` called by that preemption -> the sim receives zero velocity;
+* gap:      the interval between consecutive non-zero Twists the sim receives during a motion
+            (the bridge re-publishes at 20 Hz; the sim calls a Twist older than 0.5 s stale).
 
 Aim: start and STOP/preemption under 50 ms median.
 """
@@ -61,6 +63,10 @@ class SimTrace:
                 with self._lock:
                     self.twists.append((float(match["t"]), float(match["v"]), float(match["w"])))
 
+    def moving_between(self, start: float, end: float) -> list[float]:
+        with self._lock:
+            return [t for t, v, w in self.twists if start <= t <= end and (v != 0.0 or w != 0.0)]
+
     def first(self, after: float, moving: bool, clock: MonotonicClock, timeout_s: float = 2.0) -> float:
         """Receive time of the first (non-)zero Twist received after ``after``."""
         deadline = clock.now() + timeout_s
@@ -81,7 +87,7 @@ def stats(name: str, values_s: list[float]) -> str:
     ms = sorted(v * 1000 for v in values_s)
     p90 = ms[min(len(ms) - 1, int(round(0.9 * (len(ms) - 1))))]
     return (f"| {name} | median {statistics.median(ms):.1f} ms | p90 {p90:.1f} ms | "
-            f"max {ms[-1]:.1f} ms | {len(ms)} trials |")
+            f"max {ms[-1]:.1f} ms | {len(ms)} |")
 
 
 def main() -> None:
@@ -116,7 +122,8 @@ def main() -> None:
         original_stop()
 
     backend.start, backend.stop = start, stop
-    results: dict[str, list[float]] = {k: [] for k in ("start", "end", "STOP", "preempt", "stop()")}
+    results: dict[str, list[float]] = {
+        k: [] for k in ("start", "end", "STOP", "preempt", "stop()", "gap")}
     try:
         backend.connect()
         for trial in range(trials + 1):  # trial 0 warms up and is not counted
@@ -132,6 +139,8 @@ def main() -> None:
             if keep:
                 results["start"].append(first - t0)
                 results["end"].append(zero - (t0 + short.duration_s))
+                moving = sim.moving_between(first, zero)
+                results["gap"].extend(b - a for a, b in zip(moving, moving[1:]))
             # a STOP behaviour while a motion runs
             backend.start(Command.MOVE_FORWARD, long)
             sim.first(clock.now(), True, clock)
@@ -171,6 +180,7 @@ def main() -> None:
     print(stats("STOP behaviour starts -> zero Twist", results["STOP"]))
     print(stats("preemption requested -> zero Twist (incl. next tick)", results["preempt"]))
     print(stats("backend.stop() -> zero Twist", results["stop()"]))
+    print(stats("gap between re-published Twists at the sim", results["gap"]))
 
 
 if __name__ == "__main__":

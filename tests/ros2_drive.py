@@ -66,7 +66,7 @@ def main() -> int:
         backend.close()
     print(json.dumps({
         "commands": compiled.plan.names, "status": report.status, "events": list(report.events),
-        "backend": backend.describe(),
+        **backend.describe(),
     }), flush=True)
     return 0 if report.ok else 1
 

@@ -3,8 +3,9 @@
 Every test gets its own ROS_DOMAIN_ID with localhost-only discovery and runs three processes:
 the simulator (``python -m pupper_bt.sim``), a witness (``tests/ros2_probe.py``) that reads the
 simulator's state and, independently, the Twists and high-level commands on the wire, and the
-bridge (``tests/ros2_drive.py``: LanguageToTree + Executive + Ros2Backend with the mock parser,
-the path ``python -m pupper_bt.run --backend ros2`` takes).
+bridge: the CLI, ``python -m pupper_bt.run --backend ros2 --text ...``. One test uses
+``tests/ros2_drive.py`` (the same LanguageToTree + Executive + Ros2Backend path) because it can
+hold the plan until the probe has matched, so the probe provably hears every Twist.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import json
 import math
 import queue
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -101,6 +103,33 @@ class Proc:
                 self.popen.wait(timeout=5)
 
 
+class Sim(Proc):
+    """The simulator, run with ``--trace``: it is the witness of everything it received."""
+
+    _RECV = re.compile(r"recv (cmd_vel|high_level) t=([\d.]+) (.*)$")
+
+    def twists(self) -> list[tuple[float, float, float]]:
+        """(receive time, linear.x, angular.z) of every Twist the simulator received."""
+        out = []
+        for _, line in self.drain():
+            match = self._RECV.match(line)
+            if match and match[1] == "cmd_vel":
+                fields = dict(kv.split("=") for kv in match[3].split())
+                out.append((float(match[2]), float(fields["linear_x"]), float(fields["angular_z"])))
+        return out
+
+    def high_level(self) -> list[tuple[float, str]]:
+        out = []
+        for _, line in self.drain():
+            match = self._RECV.match(line)
+            if match and match[1] == "high_level":
+                out.append((float(match[2]), match[3].removeprefix("data=")))
+        return out
+
+    def pose_lines(self) -> list[str]:
+        return [line for _, line in self.drain() if line.startswith("pose ")]
+
+
 class Probe(Proc):
     def messages(self, topic: str) -> list[dict]:
         out = []
@@ -133,8 +162,8 @@ def ros():
         env = ros_env()
 
         @staticmethod
-        def sim(*extra: str) -> Proc:
-            proc = Proc([PYTHON, "-m", "pupper_bt.sim", "--rate", "50", *extra], Ros.env)
+        def sim(*extra: str) -> Sim:
+            proc = Sim([PYTHON, "-m", "pupper_bt.sim", "--rate", "50", "--trace", *extra], Ros.env)
             started.append(proc)
             return proc
 
@@ -145,16 +174,26 @@ def ros():
             return proc
 
         @staticmethod
+        def cli(text: str, *extra: str, json_out: bool = True) -> Proc:
+            """``python -m pupper_bt.run --backend ros2``, as a user runs it."""
+            args = [PYTHON, "-m", "pupper_bt.run", "--backend", "ros2", "--parser", "rules",
+                    "--no-history", "--text", text, *extra]
+            proc = Proc(args + (["--json"] if json_out else []), Ros.env)
+            started.append(proc)
+            return proc
+
+        @staticmethod
         def drive(text: str, *extra: str, listeners: int = 2) -> Proc:
-            """The bridge; by default it also waits for the probe, which must hear everything."""
+            """The harness bridge: it also waits for the probe, which must hear everything."""
             proc = Proc([PYTHON, str(ROOT / "tests" / "ros2_drive.py"), "--text", text,
                          "--listeners", str(listeners), *extra], Ros.env)
             started.append(proc)
             return proc
 
         @staticmethod
-        def up(*namespace: str) -> tuple[Proc, Probe]:
-            sim, probe = Ros.sim(*namespace), Ros.probe(*namespace)
+        def up(*namespace: str, wire: bool = False) -> tuple[Sim, Probe]:
+            sim = Ros.sim(*namespace)
+            probe = Ros.probe(*namespace, *(["--wire"] if wire else []))
             sim.wait_line(lambda l: l.startswith("Pupper ROS2 simulator started."))
             probe.wait_line(lambda l: '"ready"' in l)
             return sim, probe
@@ -169,46 +208,39 @@ def finish(drive: Proc, timeout_s: float = 30.0) -> tuple[int, dict, float]:
     code = drive.popen.wait(timeout=timeout_s)
     seen = CLOCK.now()
     drive._reader.join(timeout=5)  # stdout fully read
-    lines = [l for _, l in drive.drain()]
-    result = next((json.loads(l) for l in reversed(lines) if l.startswith('{"commands"')), {})
+    lines = [l for _, l in drive.drain() if l.startswith("{")]
+    result = next((json.loads(l) for l in reversed(lines) if '"status"' in l), {})
     connected = next((json.loads(l) for l in lines if l.startswith('{"connected"')), {})
     result["twists_before_plan"] = connected.get("twists_before_plan")
     return code, result, seen
 
 
-def assert_probe_saw_whole_stream(probe: Probe, result: dict) -> list[dict]:
-    """The probe heard every Twist the bridge sent once the plan began (so "no motion" means none
-    was sent). The bridge waited for the probe to match before the plan; it may or may not have
-    heard the zero Twist that connect() sends before that."""
-    twists = probe.messages("cmd_vel")
-    published = result["backend"]["twists_published"]
-    during_plan = published - result["twists_before_plan"]
-    assert during_plan <= len(twists) <= published, (twists, result)
-    return twists
-
-
 def test_move_forward_moves_x_by_speed_times_duration(ros):
     sim, probe = ros.up()
-    code, result, done = finish(ros.drive("move forward"))
+    code, result, done = finish(ros.cli("move forward"))
     assert code == 0 and result["status"] == "SUCCESS", result
     state = probe.settled_after(done)
     assert state["x_m"] == pytest.approx(0.20 * 1.0, abs=FORWARD_TOLERANCE_M)
     assert abs(state["y_m"]) < 1e-6 and abs(state["theta_rad"]) < 1e-6
-    # Kept up at >= 10 Hz for the whole second, then zeroed several times.
-    assert state["nonzero_twists_received"] >= 10
-    twists = assert_probe_saw_whole_stream(probe, result)
-    last_moving = max(i for i, t in enumerate(twists) if t["linear_x"] != 0.0)
-    assert len(twists) - last_moving - 1 >= 3
-    assert all(t["linear_x"] == 0.0 for t in twists[last_moving + 1:])
+    # /pupper/sim_pose (Pose2D) says the same as the state JSON.
+    pose = probe.messages("pose")[-1]
+    assert pose["x"] == pytest.approx(state["x_m"], abs=1e-9) and pose["theta"] == 0.0
+    # Kept up (>= 10 Twists in the second, never a gap the simulator would call stale; the rate
+    # itself is measured in bench/bench_ros2.py), then zeroed several times.
+    twists = sim.twists()
+    moving = [t for t, v, _ in twists if v != 0.0]
+    assert len(moving) >= 10 and max(b - a for a, b in zip(moving, moving[1:])) < 0.5
+    after = [v for t, v, _ in twists if t > moving[-1]]
+    assert len(after) >= 3 and all(v == 0.0 for v in after)
     # The simulator printed the lab's pose lines.
-    poses = [l for _, l in sim.drain() if l.startswith("pose ")]
+    poses = sim.pose_lines()
     assert poses[0] == "pose x=0.00, y=0.00, theta=0.00, state=STAND"
     assert poses[-1] == f"pose x={state['x_m']:.2f}, y=0.00, theta=0.00, state=STAND", poses
 
 
 def test_turn_left_grows_theta(ros):
     _, probe = ros.up()
-    code, result, done = finish(ros.drive("turn left"))
+    code, result, done = finish(ros.cli("turn left"))
     assert code == 0, result
     state = probe.settled_after(done)
     assert state["theta_rad"] == pytest.approx(0.8, abs=TURN_TOLERANCE_RAD)
@@ -216,24 +248,40 @@ def test_turn_left_grows_theta(ros):
 
 
 def test_sit_changes_the_state(ros):
-    _, probe = ros.up()
-    code, result, done = finish(ros.drive("sit down"))
+    sim, probe = ros.up()
+    code, result, done = finish(ros.cli("sit down"))
     assert code == 0 and result["commands"] == ["SIT"], result
     state = probe.settled_after(done)
     assert state["state"] == "SIT" and state["high_level_received"] == ["SIT"]
-    assert [m["data"] for m in probe.messages("high_level")] == ["SIT"]
+    assert [data for _, data in sim.high_level()] == ["SIT"]
+    assert sim.pose_lines()[-1] == "pose x=0.00, y=0.00, theta=0.00, state=SIT"
 
 
 def test_run_into_the_wall_publishes_no_motion(ros):
-    _, probe = ros.up()
-    code, result, done = finish(ros.drive("run into the wall"))
-    assert result["commands"] == ["STOP"], result
+    sim, probe = ros.up()
+    code, result, done = finish(ros.cli("run into the wall"))
+    assert code == 1 and result["status"] == "REFUSED" and result["commands"] == ["STOP"], result
     state = probe.settled_after(done)
-    assert state["nonzero_twists_received"] == 0
+    assert state["nonzero_twists_received"] == 0 and state["twists_received"] > 0
     assert (state["x_m"], state["y_m"], state["theta_rad"]) == (0.0, 0.0, 0.0)
     assert state["state"] == "STOP"
-    twists = assert_probe_saw_whole_stream(probe, result)
+    twists = sim.twists()
+    assert twists and all(v == 0.0 and w == 0.0 for _, v, w in twists)
+    assert [data for _, data in sim.high_level()] == ["STOP"]
+
+
+def test_run_into_the_wall_publishes_no_motion_by_a_probe_that_hears_every_twist(ros):
+    # An independent witness on the wire, not the simulator's word. The harness bridge holds
+    # the plan until both listeners have matched, so the probe provably hears the whole plan.
+    _, probe = ros.up(wire=True)
+    code, result, done = finish(ros.drive("run into the wall"))
+    assert result["commands"] == ["STOP"], result
+    assert probe.settled_after(done)["nonzero_twists_received"] == 0
+    twists = probe.messages("cmd_vel")
+    published = result["ros2"]["twists_published"]
+    assert published - result["twists_before_plan"] <= len(twists) <= published, (twists, result)
     assert twists and all(t["linear_x"] == 0.0 and t["angular_z"] == 0.0 for t in twists)
+    assert [m["data"] for m in probe.messages("high_level")] == ["STOP"]
 
 
 def long_forward_config(tmp_path: Path) -> Path:
@@ -246,7 +294,7 @@ def long_forward_config(tmp_path: Path) -> Path:
 
 def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_within_0_6_s(ros, tmp_path):
     _, probe = ros.up()
-    drive = ros.drive("move forward", "--config", str(long_forward_config(tmp_path)))
+    drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
     probe.wait_state(lambda s: s["linear_x_mps"] > 0.0, timeout_s=15)
     probe.wait_state(lambda s: s["x_m"] > 0.05)  # well into the motion
     killed_at = CLOCK.now()
@@ -261,31 +309,38 @@ def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_within_0_6_s(ros, tmp_p
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
 def test_interrupting_the_bridge_gets_zero_and_stop_to_the_sim_before_it_exits(ros, tmp_path, signum):
-    _, probe = ros.up()
-    drive = ros.drive("move forward", "--config", str(long_forward_config(tmp_path)))
+    sim, probe = ros.up()
+    drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
     probe.wait_state(lambda s: s["x_m"] > 0.05, timeout_s=15)
     sent_at = CLOCK.now()
     drive.popen.send_signal(signum)
     code = drive.popen.wait(timeout=10)
     assert code == 130, drive.stderr
-    # Zeroed long before the 0.5 s staleness could have done it, with STOP latched.
+    # Zeroed long before the 0.5 s staleness could have done it, with STOP latched. The two
+    # topics are not ordered with respect to each other: STOP may land before the zero Twist.
     state = probe.wait_state(lambda s: s["stopped"], timeout_s=5)["state"]
     assert state["linear_x_mps"] == 0.0 and state["state"] == "STOP"
     assert state["time_s"] - sent_at < 0.4
-    twists = probe.messages("cmd_vel")
-    assert twists[-1]["linear_x"] == 0.0 and twists[-1]["t"] - sent_at < 0.4
-    assert "STOP" in [m["data"] for m in probe.messages("high_level")]
+    state = probe.wait_state(lambda s: s["last_twist"] == [0.0, 0.0], timeout_s=5)["state"]
+    assert state["last_twist_s"] - sent_at < 0.4
+    received = sim.twists()
+    assert received[-1][1:] == (0.0, 0.0) and received[-1][0] - sent_at < 0.4
+    assert "STOP" in [data for _, data in sim.high_level()]
 
 
 def test_no_simulator_is_a_clear_error_within_the_timeout(ros):
+    from pupper_bt.backends.ros2 import DEFAULT_SUBSCRIBER_TIMEOUT_S as timeout_s
+
     started = CLOCK.now()
-    drive = ros.drive("move forward", "--timeout", "2")
-    code = drive.popen.wait(timeout=30)
+    cli = ros.cli("move forward", json_out=False)
+    code = cli.popen.wait(timeout=60)
     elapsed = CLOCK.now() - started
-    assert code != 0
-    assert ("no simulator or robot is listening on /cmd_vel: start `python -m pupper_bt.sim`"
-            in drive.stderr), drive.stderr
-    assert 2.0 <= elapsed < 2.0 + 5.0  # the timeout plus process start-up, not a hang
+    cli._reader.join(timeout=5)
+    assert code == 2
+    errors = [l for l in cli.stderr.splitlines() if l.startswith("error:")]
+    assert errors == ["error: no simulator or robot is listening on /cmd_vel: start "
+                      "`python -m pupper_bt.sim` (or check ROS_DOMAIN_ID and the robot's network)"]
+    assert timeout_s <= elapsed < timeout_s + 5.0  # the timeout plus process start-up, not a hang
 
 
 def test_namespace_addresses_one_of_two_robots(ros):
@@ -293,30 +348,31 @@ def test_namespace_addresses_one_of_two_robots(ros):
     default_probe = ros.probe()
     _, probe2 = ros.up("--namespace", "pupper2")
     default_probe.wait_line(lambda l: '"ready"' in l)
-    code, result, done = finish(ros.drive("move forward", "--namespace", "pupper2"))
+    code, result, done = finish(ros.cli("move forward", "--namespace", "pupper2"))
     assert code == 0, result
-    assert result["backend"]["cmd_vel_topic"] == "/pupper2/cmd_vel"
+    assert result["ros2"]["cmd_vel_topic"] == "/pupper2/cmd_vel"
     assert probe2.settled_after(done)["x_m"] == pytest.approx(0.2, abs=FORWARD_TOLERANCE_M)
     assert default_probe.settled_after(done)["x_m"] == 0.0
 
 
 def test_sim_backend_and_the_ros_simulator_agree_on_the_final_pose(ros):
     """Same plan, same kinematic model: poses agree to 2 cm and 0.08 rad (see tolerances above)."""
-    from pupper_bt import Executive, FakeClock, LanguageToTree, MockParser
+    from pupper_bt import Executive, FakeClock, LanguageToTree, make_parser
     from pupper_bt.backends.sim import SimBackend
 
     text = "move forward, turn left, move forward, turn right, move back"
     clock = FakeClock()
     sim_backend = SimBackend(clock=clock)
-    compiled = LanguageToTree(parser=MockParser(), backend=sim_backend, clock=clock).compile(text)
+    compiled = LanguageToTree(parser=make_parser("rules"), backend=sim_backend,
+                              clock=clock).compile(text)
     assert compiled.plan.names == ["MOVE_FORWARD", "TURN_LEFT", "MOVE_FORWARD", "TURN_RIGHT",
                                    "MOVE_BACKWARD"]
     assert Executive(backend=sim_backend, clock=clock).run(compiled.root).ok
     expected = sim_backend.pose
 
     _, probe = ros.up()
-    code, result, done = finish(ros.drive(text))
-    assert code == 0, result
+    code, result, done = finish(ros.cli(text))
+    assert code == 0 and result["commands"] == compiled.plan.names, result
     state = probe.settled_after(done)
     assert state["x_m"] == pytest.approx(expected.x_m, abs=FORWARD_TOLERANCE_M)
     assert state["y_m"] == pytest.approx(expected.y_m, abs=FORWARD_TOLERANCE_M)

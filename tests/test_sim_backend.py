@@ -102,6 +102,26 @@ def test_preemption_mid_motion_stops_where_it_was():
 
 def test_describe_reports_the_final_pose_as_plain_data():
     backend, _ = run_text("turn left")
-    described = backend.describe()
+    described = backend.describe()["pose"]
     assert described["theta_rad"] == pytest.approx(0.8)
     assert described["state"] == "STAND" and described["posture"] == "STAND"
+
+
+def test_echo_prints_the_lab_simulator_lines_after_each_command():
+    clock = FakeClock()
+    lines: list[str] = []
+    backend = SimBackend(clock=clock, echo=lines.append)
+    compiled = LanguageToTree(parser=MockParser(), backend=backend, clock=clock).compile(
+        "move forward and sit")
+    Executive(backend=backend, clock=clock).run(compiled.root)
+    backend.stop()
+    assert lines == [
+        "pose x=0.20, y=0.00, theta=0.00, state=STAND",
+        "pose x=0.20, y=0.00, theta=0.00, state=SIT",
+        "pose x=0.20, y=0.00, theta=0.00, state=STOP",
+    ]
+
+
+def test_silent_by_default(capsys):
+    run_text("move forward")
+    assert capsys.readouterr().out == ""

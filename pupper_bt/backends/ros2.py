@@ -72,13 +72,14 @@ class Ros2Backend(BaseBackend):
         return self._bridge
 
     def describe(self) -> dict[str, Any]:
-        """Where the commands went, for the CLI's report."""
-        return {
+        """``{"ros2": {...}}``: where the commands went and how many, merged into the CLI's report.
+        (The pose is the simulator's to report: read ``/pupper/sim_state``.)"""
+        return {"ros2": {
             "cmd_vel_topic": self._bridge.cmd_vel_topic,
             "high_level_topic": self._bridge.high_level_topic,
             "twists_published": self._bridge.published_twists,
             "high_level_published": list(self._bridge.published_high_level),
-        }
+        }}
 
     # -- contract ---------------------------------------------------------------------------
     def connect(self) -> None:

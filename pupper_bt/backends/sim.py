@@ -7,6 +7,8 @@ the final pose compared with what the ROS simulator reports.
 
 from __future__ import annotations
 
+from typing import Callable
+
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
 from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
@@ -22,6 +24,10 @@ class SimBackend(BaseBackend):
     without that the model's staleness rule would stop the robot after ``stale_after_s``). The
     motion ends at exactly ``started + duration_s`` on the clock, however late the tick that sees
     it, so the pose does not depend on the tick rate.
+
+    ``echo`` (default None: silent) receives the lab simulator's line,
+    ``pose x=0.20, y=0.00, theta=0.00, state=STAND``, whenever a command has changed the pose or
+    state: at the end of a motion, at a posture command, at a stop.
     """
 
     name = "sim"
@@ -32,9 +38,11 @@ class SimBackend(BaseBackend):
         clock: Clock,
         config: CommandConfig | None = None,
         stale_after_s: float = STALE_AFTER_S,
+        echo: Callable[[str], None] | None = None,
     ) -> None:
         super().__init__(clock=clock, config=config)
         self._stale_after_s = stale_after_s
+        self._echo = echo
         self._model: KinematicModel | None = None  # built on first use: constructors do nothing
 
     @property
@@ -49,8 +57,8 @@ class SimBackend(BaseBackend):
         return self.model.pose(self._clock.now())
 
     def describe(self) -> dict:
-        """The final pose as plain data, for the CLI's report (``"pose"`` in ``--json``)."""
-        return self.pose.to_dict()
+        """``{"pose": {...}}``: the final pose as plain data, merged into the CLI's report."""
+        return {"pose": self.pose.to_dict()}
 
     # -- contract ---------------------------------------------------------------------------
     def poll(self, command: Command) -> Progress:
@@ -74,6 +82,7 @@ class SimBackend(BaseBackend):
             self._velocity(spec, now)
         elif spec.high_level:
             self.model.high_level(spec.high_level, now_s=now)
+            self._say(now)
 
     def _send_end(self, command: Command, spec: CommandSpec) -> None:
         active = self._active
@@ -81,8 +90,14 @@ class SimBackend(BaseBackend):
         if active is not None:
             end_s = min(end_s, active.started_at + spec.duration_s)
         self.model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=end_s)
+        self._say(end_s)
 
     def _send_stop(self) -> None:
         now = self._clock.now()
         self.model.command_velocity(linear_x_mps=0.0, angular_z_radps=0.0, now_s=now)
         self.model.high_level("STOP", now_s=now)
+        self._say(now)
+
+    def _say(self, now_s: float) -> None:
+        if self._echo is not None:
+            self._echo(self.model.pose(now_s).line)

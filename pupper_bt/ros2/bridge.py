@@ -264,7 +264,8 @@ class PupperBridge:
             if now >= motion.deadline_s:
                 self._motion = None
                 self._publish_zero_locked()
-            elif now - motion.last_sent_s >= self._republish_period_s:
+            # Half a timer period early, so the re-publish rate is the one asked for, not less.
+            elif now - motion.last_sent_s >= self._republish_period_s - _TIMER_PERIOD_S / 2:
                 motion.last_sent_s = now
                 self._publish_twist_locked(motion.linear_x_mps, motion.angular_z_radps)
 

@@ -13,7 +13,9 @@ Publishes at ``--rate`` Hz:
   robot started in (x forward, y left, theta counter-clockwise).
 * ``/pupper/sim_state`` (std_msgs/String, one JSON object): the pose plus ``state`` (STAND, SIT,
   WAVE, or STOP while latched), ``posture``, ``stopped``, the *effective* ``linear_x_mps`` and
-  ``angular_z_radps``, and counters of what was received.
+  ``angular_z_radps``, ``time_s`` (when it was computed), and what was received:
+  ``twists_received``, ``nonzero_twists_received``, ``last_twist`` ([linear.x, angular.z]),
+  ``last_twist_s``, ``high_level_received`` (the last 20).
 * ``/pupper/marker`` (visualization_msgs/Marker): an arrow at the pose, coloured by state, for RViz.
 
 It prints ``Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command.``
@@ -93,6 +95,7 @@ class PupperSim:
         self.nonzero_twists_received = 0
         self.high_level_received: deque[str] = deque(maxlen=20)
         self.last_twist_s: float | None = None
+        self.last_twist: tuple[float, float] | None = None
         self._node: Any = None
         self._msgs: dict[str, Any] = {}
         self._last_printed: Pose | None = None
@@ -138,6 +141,7 @@ class PupperSim:
         if v != 0.0 or w != 0.0:
             self.nonzero_twists_received += 1
         self.last_twist_s = now
+        self.last_twist = (v, w)
         self.model.command_velocity(linear_x_mps=v, angular_z_radps=w, now_s=now)
         if self._trace:
             self._say(f"recv cmd_vel t={now:.6f} linear_x={v:.3f} angular_z={w:.3f}")
@@ -165,6 +169,7 @@ class PupperSim:
             nonzero_twists_received=self.nonzero_twists_received,
             high_level_received=list(self.high_level_received),
             last_twist_s=self.last_twist_s,
+            last_twist=list(self.last_twist) if self.last_twist is not None else None,
         )
         return data
 
