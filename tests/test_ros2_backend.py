@@ -155,3 +155,13 @@ def test_launch_file_compiles():
     path = ROOT / "pupper_bt" / "ros2" / "launch" / "pupper_sim.launch.py"
     py_compile.compile(str(path), doraise=True)
     assert "pupper_bt.sim" in path.read_text()
+
+
+def test_no_listener_message_names_the_namespace_to_start_the_sim_with():
+    from pupper_bt.ros2.bridge import NO_LISTENER_MESSAGE
+
+    plain = NO_LISTENER_MESSAGE.format(topic="/cmd_vel", namespace_hint="")
+    assert plain.startswith(
+        "no simulator or robot is listening on /cmd_vel: start `python -m pupper_bt.sim`")
+    spaced = NO_LISTENER_MESSAGE.format(topic="/pupper2/cmd_vel", namespace_hint=" --namespace pupper2")
+    assert "start `python -m pupper_bt.sim --namespace pupper2`" in spaced

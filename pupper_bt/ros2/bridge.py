@@ -38,8 +38,8 @@ __all__ = ["PupperBridge", "NO_LISTENER_MESSAGE"]
 log = logging.getLogger("pupper_bt")
 
 NO_LISTENER_MESSAGE = (
-    "no simulator or robot is listening on {topic}: start `python -m pupper_bt.sim`"
-    "{namespace_hint} (or check ROS_DOMAIN_ID and the robot's network)"
+    "no simulator or robot is listening on {topic}: start `python -m pupper_bt.sim{namespace_hint}`"
+    " (or check ROS_DOMAIN_ID and the robot's network)"
 )
 
 _TIMER_PERIOD_S = 0.01  # how precisely a motion's end is kept; the re-publish rate is separate
