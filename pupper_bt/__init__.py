@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from .backends.base import ActionState, Backend, BaseBackend, Progress
 from .backends.mock import MockBackend
+from .backends.ros2 import Ros2Backend
+from .backends.sim import SimBackend
 from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
 from .clock import Clock, FakeClock, MonotonicClock
 from .commands import Command, CommandConfig, CommandSpec, load_config
@@ -23,6 +25,7 @@ from .errors import (
 from .executive import ExecutionReport, Executive
 from . import evaluate
 from .karel import KarelPupper, execute_commands
+from .kinematics import KinematicModel, Pose, Posture
 from .parsers import MockParser, Parser, make_parser
 from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
@@ -48,6 +51,7 @@ __all__ = [
     "FakeClock",
     "InputError",
     "KarelPupper",
+    "KinematicModel",
     "LanguageToTree",
     "MockBackend",
     "MockParser",
@@ -56,10 +60,14 @@ __all__ = [
     "ParserError",
     "Pipeline",
     "Plan",
+    "Pose",
+    "Posture",
     "Progress",
     "PupperError",
+    "Ros2Backend",
     "RuleParser",
     "RuleResult",
+    "SimBackend",
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",

@@ -145,13 +145,13 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()
     options: dict[str, Any] = {}
-    if args.backend == "mock":
+    if args.backend in ("mock", "sim"):
         # With --json, stdout belongs to the JSON object: the printout goes to stderr.
         options["echo"] = _echo_to(sys.stderr if args.json else sys.stdout)
     if args.backend == "ros2":
         options["namespace"] = args.namespace
     backend = make_backend(args.backend, clock=clock, config=config, **options)
-    robot = KarelPupper(backend=backend, clock=clock, config=config)
+    robot = ctx["robot"] = KarelPupper(backend=backend, clock=clock, config=config)
     history = False if args.no_history else args.history
 
     name = "plan"
@@ -184,7 +184,6 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     if not args.quiet and turn.error_kind != "input":
         out.line("tree:")
         out.line("  " + unicode_tree(root).replace("\n", "\n  "))
-    ctx["executing"] = True
     turn = pipeline.execute(turn, root=root, dry_run=args.dry_run, before_run=lambda: out.line("run:"))
     if turn.report is not None and turn.report.reason:
         out.note(f"{turn.report.status.lower()}: {turn.report.reason}")
@@ -206,7 +205,7 @@ def main(argv: list[str] | None = None) -> int:
     )
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
-    ctx: dict[str, Any] = {"pipeline": None, "executing": False}
+    ctx: dict[str, Any] = {"pipeline": None, "robot": None}
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     error: str | None = None
     code = 2
@@ -219,6 +218,11 @@ def main(argv: list[str] | None = None) -> int:
     except PupperError as exc:
         error, code = str(exc), 2
     finally:
+        try:
+            if ctx["robot"] is not None:
+                ctx["robot"].close()          # the final zero velocity, then release ROS 2
+        except KeyboardInterrupt:
+            code = 130
         signal.signal(signal.SIGTERM, previous)
     pipeline = ctx["pipeline"]
     if pipeline is not None and pipeline.last_turn is not None:

@@ -12,8 +12,8 @@ PACKAGE = Path(pupper_bt.__file__).resolve().parent
 EXPECTED = {
     "ActionState", "Backend", "BackendError", "BaseBackend", "Clock", "Command", "CommandAction",
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
-    "Executive", "FakeClock", "InputError", "KarelPupper", "LanguageToTree", "MockBackend", "MockParser",
-    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Progress", "PupperError", "RuleParser", "RuleResult",
+    "Executive", "FakeClock", "InputError", "KarelPupper", "KinematicModel", "LanguageToTree", "MockBackend", "MockParser",
+    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Pose", "Posture", "Progress", "PupperError", "Ros2Backend", "RuleParser", "RuleResult", "SimBackend",
     "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "evaluate", "execute_commands", "guarded",
     "load_config", "make_parser", "sanitize_commands", "__version__",
 }
