@@ -16,13 +16,55 @@ __all__ = ["Parser", "MockParser", "make_parser", "PARSERS"]
 
 PARSERS = ("auto", "rules", "mock", "ollama", "openai")
 
+# Options the CLI passes to every parser; the offline parsers have no use for the LLM ones.
+_LLM_OPTIONS = ("prompt_path", "prompt", "model", "url", "api_key")
+
+
+def _llm_options(options: dict[str, Any]) -> dict[str, Any]:
+    """Turn ``prompt_path`` into prompt text (loaded once, errors say which file)."""
+    prompt_path = options.pop("prompt_path", None)
+    if prompt_path is not None and options.get("prompt") is None:
+        from ..prompt import load_prompt
+
+        options["prompt"] = load_prompt(prompt_path)
+    return options
+
 
 def make_parser(name: str, **options: Any) -> Parser:
-    """Build the parser called ``name`` (one of PARSERS); options go to its constructor."""
+    """Build the parser called ``name`` (one of PARSERS).
+
+    Options (None values are ignored, so the CLI can pass its flags as they are): ``prompt_path``
+    (a prompt file; or ``prompt``, the text), ``model``, ``url`` (Ollama URL or OpenAI base URL),
+    ``api_key`` (OpenAI-compatible only), ``config`` (a CommandConfig); anything else goes to the
+    parser's constructor. ``rules`` and ``mock`` ignore the language-model options. For ``auto``
+    this returns just the parser: call :func:`~pupper_bt.parsers.auto.choose_parser` for the note.
+    """
+    options = {key: value for key, value in options.items() if value is not None}
+    if name in ("rules", "mock"):
+        for key in _LLM_OPTIONS:
+            options.pop(key, None)
     if name == "rules":
         from .rules import RuleParser
 
         return RuleParser(**options)
     if name == "mock":
-        return MockParser()
+        options.pop("config", None)  # the lab's keyword baseline has no settings
+        return MockParser(**options)
+    if name == "ollama":
+        from .ollama import OllamaParser
+
+        options = _llm_options(options)
+        options.pop("api_key", None)  # Ollama has no keys; a shared flag may still carry one
+        return OllamaParser(**options)
+    if name == "openai":
+        from .openai_compat import OpenAICompatibleParser
+
+        options = _llm_options(options)
+        if "url" in options:
+            options["base_url"] = options.pop("url")
+        return OpenAICompatibleParser(**options)
+    if name == "auto":
+        from .auto import choose_parser
+
+        return choose_parser(**options)[0]
     raise ParserError(f"unknown parser {name!r}: choose one of {', '.join(PARSERS)}")

@@ -1,0 +1,251 @@
+"""The one place language-model parsers talk HTTP: bounded in time and size, errors made readable.
+
+Every request has a connect timeout and a read timeout, *and* a total deadline on the whole answer
+(requests' read timeout bounds each socket read, so a server trickling bytes could otherwise hold a
+call forever). The body is streamed and reading stops past ``max_response_bytes``. Each call uses
+its own connection, closed afterwards, so a reply that arrives after the caller gave up lands on a
+dead socket and can never be mistaken for the answer to a later request.
+
+Every transport failure becomes a one-line :class:`ParserError` naming the URL and what to do;
+what an HTTP status *means* is left to the parser, which knows its API.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass, field
+from typing import Any
+from urllib.parse import urlsplit
+
+from ..clock import Clock, MonotonicClock
+from ..errors import ParserError
+
+__all__ = ["HttpReply", "HttpJsonClient", "one_line", "error_text", "check_http_url"]
+
+log = logging.getLogger("pupper_bt")
+
+_CHUNK_BYTES = 8192
+_SHOWN_CHARS = 160
+
+
+def one_line(text: object, limit: int = _SHOWN_CHARS) -> str:
+    """``text`` squeezed onto one short line, for quoting a server inside an error message."""
+    flat = " ".join(str(text).split())
+    return flat if len(flat) <= limit else flat[: limit - 3] + "..."
+
+
+def check_http_url(url: str, *, setting: str) -> str:
+    """``url`` without a trailing slash, or ParserError if it is not an http(s) URL with a host."""
+    parts = urlsplit(url.strip())
+    if parts.scheme not in ("http", "https") or not parts.hostname:
+        raise ParserError(
+            f"{url!r} is not an http(s) URL: set {setting} like http://localhost:11434"
+        )
+    return url.strip().rstrip("/")
+
+
+def error_text(payload: Any) -> str | None:
+    """The error message inside a server's JSON error body, in the shapes servers use.
+
+    Ollama: ``{"error": "..."}``; OpenAI: ``{"error": {"message": ...}}``; FastAPI servers
+    (llama-cpp-python): ``{"detail": ...}``.
+    """
+    if not isinstance(payload, dict):
+        return None
+    for key in ("error", "detail", "message"):
+        value = payload.get(key)
+        if isinstance(value, dict):
+            value = value.get("message") or json.dumps(value)
+        elif isinstance(value, list) and value:
+            first = value[0]
+            value = first.get("msg", json.dumps(first)) if isinstance(first, dict) else first
+        if value:
+            return one_line(value)
+    return None
+
+
+@dataclass(frozen=True)
+class HttpReply:
+    """What a server sent back, read up to the size cap."""
+
+    url: str
+    status: int
+    body: bytes
+    truncated: bool  # the server sent more than the cap; ``body`` is the first part only
+
+    def text(self) -> str:
+        return self.body.decode("utf-8", errors="replace")
+
+    def json_objects(self) -> list[Any] | None:
+        """The body as JSON: ``[document]``, or one object per line for newline-delimited JSON
+        (a server that streams despite ``stream: false``); None when it is neither."""
+        text = self.text().strip()
+        if not text:
+            return None
+        try:
+            return [json.loads(text)]
+        except ValueError:
+            pass
+        objects = []
+        for line in text.splitlines():
+            line = line.strip()
+            if not line:
+                continue
+            try:
+                objects.append(json.loads(line))
+            except ValueError:
+                return None
+        return objects or None
+
+
+@dataclass(frozen=True)
+class HttpJsonClient:
+    """JSON over HTTP for one kind of server, with the hints its error messages give.
+
+    ``service`` names the server in messages ("Ollama"); ``setting`` says where its URL is set
+    ("OLLAMA_URL or --llm-url"); ``start_hint`` says how to get one running.
+    """
+
+    service: str
+    setting: str
+    start_hint: str
+    connect_timeout_s: float = 2.0
+    read_timeout_s: float = 60.0
+    max_response_bytes: int = 64 * 1024
+    clock: Clock = field(default_factory=MonotonicClock)
+
+    def get(self, url: str, *, headers: dict[str, str] | None = None) -> HttpReply:
+        return self._request("GET", url, None, headers)
+
+    def post(self, url: str, body: dict, *, headers: dict[str, str] | None = None) -> HttpReply:
+        return self._request("POST", url, body, headers)
+
+    def fail(self, url: str, problem: str, action: str) -> ParserError:
+        """The one-line error: who, where, what happened, what to do."""
+        return ParserError(f"{self.service} at {url}: {problem}; {action}")
+
+    def _request(
+        self, method: str, url: str, body: dict | None, headers: dict[str, str] | None
+    ) -> HttpReply:
+        import requests  # lazily: the CLI with the rule parser never pays for it
+
+        sent_headers = {"Accept": "application/json", "Connection": "close", **(headers or {})}
+        started = self.clock.now()
+        deadline = started + self.connect_timeout_s + self.read_timeout_s
+        session = requests.Session()
+        # Proxies from the environment would route 127.0.0.1 or a lab server elsewhere.
+        session.trust_env = False
+        try:
+            try:
+                response = session.request(
+                    method,
+                    url,
+                    json=body,
+                    headers=sent_headers,
+                    timeout=(self.connect_timeout_s, self.read_timeout_s),
+                    stream=True,
+                    allow_redirects=False,
+                )
+            except requests.exceptions.RequestException as exc:
+                raise self._translate(url, exc) from exc
+            with response:
+                if 300 <= response.status_code < 400:
+                    where = one_line(response.headers.get("Location", "elsewhere"))
+                    raise self.fail(
+                        url,
+                        f"redirected (HTTP {response.status_code}) to {where}",
+                        f"set {self.setting} to the final URL",
+                    )
+                declared = response.headers.get("Content-Length", "")
+                if response.status_code < 400 and declared.isdigit() and (
+                    int(declared) > self.max_response_bytes
+                ):
+                    raise self._too_large(url, int(declared))
+                chunks: list[bytes] = []
+                size = 0
+                truncated = False
+                try:
+                    for chunk in response.iter_content(_CHUNK_BYTES):
+                        chunks.append(chunk)
+                        size += len(chunk)
+                        if size > self.max_response_bytes:
+                            truncated = True
+                            break
+                        if self.clock.now() > deadline:
+                            raise self._timed_out(url)
+                except requests.exceptions.RequestException as exc:
+                    raise self._translate(url, exc) from exc
+                if self.clock.now() > deadline:
+                    # Complete, but after the caller's deadline: a late answer is not used.
+                    raise self._timed_out(url)
+                reply = HttpReply(url, response.status_code, b"".join(chunks), truncated)
+        finally:
+            session.close()
+        log.debug(
+            "%s %s -> HTTP %d, %d bytes in %.3f s",
+            method, url, reply.status, len(reply.body), self.clock.now() - started,
+        )
+        if reply.truncated and reply.status < 400:
+            raise self._too_large(url, None)
+        return reply
+
+    def _too_large(self, url: str, size: int | None) -> ParserError:
+        told = f"{size} bytes" if size is not None else "more than that"
+        return self.fail(
+            url,
+            f"answer too large ({told}; the limit is {self.max_response_bytes} bytes)",
+            f"an answer is a few command names: check that {self.setting} points at the "
+            "language model server and that the model is not rambling",
+        )
+
+    def _timed_out(self, url: str) -> ParserError:
+        return self.fail(
+            url,
+            f"no complete answer within {self.read_timeout_s:g} s (gave up; "
+            "a late answer is ignored)",
+            "the model may still be loading or be too slow for this machine: retry, "
+            "or use a smaller model",
+        )
+
+    def _translate(self, url: str, exc: Exception) -> ParserError:
+        import requests
+        from urllib3.exceptions import ReadTimeoutError
+
+        if isinstance(exc, requests.exceptions.ConnectTimeout):
+            return self.fail(
+                url,
+                f"no connection within {self.connect_timeout_s:g} s",
+                f"check the host and port in {self.setting}, {self.start_hint}, "
+                "or use --parser rules",
+            )
+        if isinstance(exc, requests.exceptions.ReadTimeout) or (
+            exc.args and isinstance(exc.args[0], ReadTimeoutError)
+        ):
+            return self._timed_out(url)
+        if isinstance(exc, (requests.exceptions.InvalidURL, requests.exceptions.MissingSchema,
+                            requests.exceptions.InvalidSchema)):
+            return ParserError(f"{url!r} is not a usable URL ({one_line(exc)}): fix {self.setting}")
+        if isinstance(exc, requests.exceptions.SSLError):
+            return self.fail(url, "TLS handshake failed", f"check https vs http in {self.setting}")
+        if isinstance(exc, (requests.exceptions.ChunkedEncodingError,
+                            requests.exceptions.ContentDecodingError)):
+            return self.fail(
+                url, "the answer was cut off or garbled", "retry; if it persists, check the server"
+            )
+        if isinstance(exc, requests.exceptions.ConnectionError):
+            detail = str(exc)
+            if "refused" in detail.lower():
+                problem = "connection refused (nothing is listening there)"
+            elif "resolve" in detail.lower() or "name or service" in detail.lower():
+                problem = "host name not found"
+            elif "reset" in detail.lower() or "aborted" in detail.lower() or (
+                "closed" in detail.lower()
+            ):
+                problem = "the server closed the connection without answering"
+            else:
+                problem = f"cannot connect ({one_line(detail, 100)})"
+            return self.fail(
+                url, problem, f"{self.start_hint}, set {self.setting}, or use --parser rules"
+            )
+        return self.fail(url, f"request failed ({type(exc).__name__})", "retry, or use --parser rules")
