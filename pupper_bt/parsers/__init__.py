@@ -46,7 +46,7 @@ def make_parser(name: str, **options: Any) -> Parser:
     if name == "rules":
         from .rules import RuleParser
 
-        return RuleParser(**options)
+        return RuleParser()
     if name == "mock":
         options.pop("config", None)  # the lab's keyword baseline has no settings
         return MockParser(**options)
