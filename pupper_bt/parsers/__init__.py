@@ -46,6 +46,8 @@ def make_parser(name: str, **options: Any) -> Parser:
     if name == "rules":
         from .rules import RuleParser
 
+        # The placeholder RuleParser takes no options; once issue 2's RuleParser(config=) lands
+        # this becomes RuleParser(**options) (only ``config`` is left in options here).
         return RuleParser()
     if name == "mock":
         options.pop("config", None)  # the lab's keyword baseline has no settings

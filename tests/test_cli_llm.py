@@ -1,0 +1,76 @@
+"""The CLI with language-model parsers, as a user runs it (a subprocess).
+
+These run once ``pupper_bt/run.py`` (the lead's CLI) is in the checkout; until then they are
+skipped with that reason, never silently passed.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from pupper_bt.clock import MonotonicClock
+from conftest import ROOT, run_cli, subprocess_env
+from fake_llm_server import free_port, llm_server, ollama_generate, ollama_tags  # noqa: F401
+
+pytestmark = pytest.mark.skipif(
+    not (ROOT / "pupper_bt" / "run.py").exists(), reason="pupper_bt/run.py (the CLI) not merged yet"
+)
+
+MOTION = re.compile(r"\[MOCK PUPPER\] (stand|move|turn|sit|wave)")
+
+
+def test_ollama_with_no_server_fails_fast_and_clearly_without_motion():
+    url = f"http://127.0.0.1:{free_port()}/api/generate"
+    clock = MonotonicClock()
+    started = clock.now()
+    result = run_cli("--parser", "ollama", "--text", "turn left and sit",
+                     env=subprocess_env(OLLAMA_URL=url), timeout=30)
+    elapsed_s = clock.now() - started
+    assert result.returncode != 0
+    assert elapsed_s < 3.0, f"took {elapsed_s:.1f} s"
+    assert url in result.stderr and "connection refused" in result.stderr
+    assert not MOTION.search(result.stdout + result.stderr)
+
+
+def test_ollama_with_no_server_json_output_is_a_refused_stop_plan():
+    url = f"http://127.0.0.1:{free_port()}/api/generate"
+    result = run_cli("--parser", "ollama", "--text", "turn left and sit", "--json",
+                     env=subprocess_env(OLLAMA_URL=url), timeout=30)
+    assert result.returncode == 1
+    report = json.loads(result.stdout)
+    assert report["commands"] == ["STOP"]
+    assert report["parser"] == "ollama"
+    assert not any(MOTION.search(f"[MOCK PUPPER] {e}") for e in map(str, report["events"]))
+
+
+def test_ollama_flags_reach_the_server_and_the_plan_runs(llm_server, tmp_path):
+    prompt = tmp_path / "prompt.txt"
+    prompt.write_text("Answer TURN_LEFT then SIT.\n", encoding="utf-8")
+    llm_server.script("POST", "/api/generate", ollama_generate('{"commands":["TURN_LEFT","SIT"]}'))
+    result = run_cli("--parser", "ollama", "--llm-url", llm_server.url, "--model", "cli-model",
+                     "--prompt", str(prompt), "--text", "turn left and sit", timeout=30)
+    assert result.returncode == 0, result.stderr
+    assert "[MOCK PUPPER] turn left" in result.stdout and "[MOCK PUPPER] sit" in result.stdout
+    body = llm_server.requests[-1].json
+    assert body["model"] == "cli-model"
+    assert body["prompt"] == "Answer TURN_LEFT then SIT.\n\nUser: turn left and sit\nCommands:"
+
+
+def test_auto_says_which_parser_on_stderr(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
+    llm_server.script("POST", "/api/generate", ollama_generate("WAVE"))
+    result = run_cli("--text", "say hello", env=subprocess_env(OLLAMA_URL=llm_server.url,
+                                                               OLLAMA_MODEL="llama3.2:3b"))
+    assert result.returncode == 0, result.stderr
+    assert "parser: ollama" in result.stderr
+    assert "[MOCK PUPPER] wave" in result.stdout
+
+
+def test_auto_without_ollama_falls_back_to_rules_and_says_so():
+    result = run_cli("--text", "turn left and sit",
+                     env=subprocess_env(OLLAMA_URL=f"http://127.0.0.1:{free_port()}"))
+    assert "parser: rules" in result.stderr
+    assert result.returncode == 0, result.stderr

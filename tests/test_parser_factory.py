@@ -1,0 +1,140 @@
+"""make_parser with the CLI's options, auto's choice and note, and the lab's real_llm.py wrapper."""
+
+from __future__ import annotations
+
+import importlib.util
+
+import pytest
+
+from pupper_bt import ConfigError, MockParser, ParserError, RuleParser, load_config
+from pupper_bt.parsers import make_parser
+from pupper_bt.parsers.auto import choose_parser
+from pupper_bt.parsers.ollama import OllamaParser
+from pupper_bt.parsers.openai_compat import OpenAICompatibleParser
+from conftest import ROOT
+from fake_llm_server import (  # noqa: F401
+    Reply, free_port, llm_server, ollama_generate, ollama_tags, silent_port,
+)
+
+CLI_OPTIONS = dict(prompt_path=None, model=None, url=None, api_key=None, config=None)
+
+
+def test_offline_parsers_ignore_language_model_options(tmp_path):
+    options = dict(prompt_path=str(tmp_path / "nope.txt"), model="m", url="http://x", api_key="k")
+    assert isinstance(make_parser("rules", **options), RuleParser)
+    assert isinstance(make_parser("mock", **options, config=load_config()), MockParser)
+    assert isinstance(make_parser("rules", **CLI_OPTIONS), RuleParser)
+
+
+def test_llm_parsers_take_the_cli_options(tmp_path, monkeypatch):
+    monkeypatch.delenv("OLLAMA_MODEL", raising=False)
+    prompt = tmp_path / "prompt.txt"
+    prompt.write_text("Only STOP.\n", encoding="utf-8")
+    ollama = make_parser("ollama", prompt_path=str(prompt), model="phi3", url="http://h:1",
+                         api_key="ignored", config=load_config())
+    assert isinstance(ollama, OllamaParser)
+    assert (ollama.prompt, ollama.model, ollama.url) == ("Only STOP.", "phi3", "http://h:1/api/generate")
+    openai = make_parser("openai", prompt_path=str(prompt), model="m", url="http://h:2/v1",
+                         api_key="sk-x", config=None)
+    assert isinstance(openai, OpenAICompatibleParser)
+    assert (openai.prompt, openai.model, openai.url) == ("Only STOP.", "m", "http://h:2/v1/chat/completions")
+    assert openai._headers() == {"Authorization": "Bearer sk-x"}
+    default = make_parser("ollama", **CLI_OPTIONS)
+    assert default.model == "llama3.2:3b" and default.prompt.startswith("You translate")
+
+
+def test_a_bad_prompt_path_is_reported_for_llm_parsers(tmp_path):
+    with pytest.raises(ConfigError, match="not found: check the --prompt path"):
+        make_parser("ollama", prompt_path=str(tmp_path / "missing.txt"))
+
+
+def test_unknown_parser_name():
+    with pytest.raises(ParserError, match="choose one of auto, rules, mock, ollama, openai"):
+        make_parser("gpt")
+
+
+# --- auto --------------------------------------------------------------------------------------
+
+def test_auto_picks_ollama_when_it_answers_with_the_model(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b", "phi3:mini"))
+    parser, note = choose_parser(url=f"{llm_server.url}/api/generate", model="llama3.2:3b")
+    assert isinstance(parser, OllamaParser)
+    assert note.startswith("parser: ollama (llama3.2:3b at ")
+    assert "--parser rules" in note and "\n" not in note
+    assert [r.path for r in llm_server.requests] == ["/api/tags"]  # a probe, no generation
+
+
+def test_auto_accepts_the_latest_tag_for_an_untagged_model(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:latest"))
+    parser, _ = choose_parser(url=llm_server.url, model="llama3.2")
+    assert isinstance(parser, OllamaParser)
+
+
+def test_auto_falls_back_when_the_model_is_missing(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("phi3:mini"))
+    parser, note = choose_parser(url=llm_server.url, model="llama3.2:3b")
+    assert isinstance(parser, RuleParser)
+    assert "`ollama pull llama3.2:3b`" in note and note.startswith("parser: rules")
+
+
+def test_auto_falls_back_when_nothing_listens():
+    url = f"http://127.0.0.1:{free_port()}"
+    parser, note = choose_parser(url=url)
+    assert isinstance(parser, RuleParser)
+    assert note.startswith("parser: rules") and url in note and "connection refused" in note
+    assert "ollama serve" in note and "\n" not in note
+
+
+def test_auto_falls_back_when_the_server_is_not_ollama(llm_server):
+    llm_server.script("GET", "/api/tags", Reply(body=b"<html/>", content_type="text/html"))
+    parser, note = choose_parser(url=llm_server.url)
+    assert isinstance(parser, RuleParser)
+    assert "not an Ollama /api/tags answer" in note
+
+
+def test_auto_probe_gives_up_after_its_short_connect_timeout():
+    with silent_port() as port:
+        parser, note = choose_parser(url=f"http://127.0.0.1:{port}", probe_connect_timeout_s=0.1)
+    assert isinstance(parser, RuleParser)
+    assert "no connection within 0.1 s" in note
+
+
+def test_auto_through_make_parser_returns_just_the_parser(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
+    parser = make_parser("auto", **{**CLI_OPTIONS, "url": llm_server.url, "model": "llama3.2:3b"})
+    assert isinstance(parser, OllamaParser)
+
+
+def test_auto_reports_a_users_mistake_instead_of_hiding_it(tmp_path):
+    with pytest.raises(ConfigError):
+        choose_parser(prompt_path=str(tmp_path / "missing.txt"))
+    with pytest.raises(ParserError, match="OLLAMA_URL"):
+        choose_parser(url="not a url")
+
+
+# --- llm_lab/real_llm.py -----------------------------------------------------------------------
+
+def load_lab_module():
+    spec = importlib.util.spec_from_file_location("real_llm", ROOT / "llm_lab" / "real_llm.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_lab_real_llm_response_uses_the_lab_prompt_and_environment(llm_server, monkeypatch):
+    monkeypatch.setenv("OLLAMA_URL", f"{llm_server.url}/api/generate")
+    monkeypatch.setenv("OLLAMA_MODEL", "lab-model")
+    llm_server.script("POST", "/api/generate", ollama_generate("MOVE_FORWARD\nTURN_LEFT\n"))
+    lab = load_lab_module()
+    raw = lab.real_llm_response("Please move forward and then turn left.")
+    assert raw == "MOVE_FORWARD\nTURN_LEFT"
+    body = llm_server.requests[0].json
+    lab_prompt = (ROOT / "llm_lab" / "llm_prompt.txt").read_text(encoding="utf-8").strip()
+    assert body["prompt"] == lab_prompt + "\n\nUser: Please move forward and then turn left.\nCommands:"
+    assert body["model"] == "lab-model"
+
+
+def test_lab_real_llm_response_raises_a_clear_error_without_a_server(monkeypatch):
+    monkeypatch.setenv("OLLAMA_URL", f"http://127.0.0.1:{free_port()}/api/generate")
+    with pytest.raises(ParserError, match="connection refused"):
+        load_lab_module().real_llm_response("sit")
