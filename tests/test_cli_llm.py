@@ -26,7 +26,7 @@ def test_ollama_with_no_server_fails_fast_and_clearly_without_motion():
     url = f"http://127.0.0.1:{free_port()}/api/generate"
     clock = MonotonicClock()
     started = clock.now()
-    result = run_cli("--parser", "ollama", "--text", "turn left and sit",
+    result = run_cli("--parser", "ollama", "--text", "turn left and sit", "--no-history",
                      env=subprocess_env(OLLAMA_URL=url), timeout=30)
     elapsed_s = clock.now() - started
     assert result.returncode != 0
@@ -37,7 +37,7 @@ def test_ollama_with_no_server_fails_fast_and_clearly_without_motion():
 
 def test_ollama_with_no_server_json_output_is_a_refused_stop_plan():
     url = f"http://127.0.0.1:{free_port()}/api/generate"
-    result = run_cli("--parser", "ollama", "--text", "turn left and sit", "--json",
+    result = run_cli("--parser", "ollama", "--text", "turn left and sit", "--json", "--no-history",
                      env=subprocess_env(OLLAMA_URL=url), timeout=30)
     assert result.returncode == 1
     report = json.loads(result.stdout)
@@ -51,7 +51,8 @@ def test_ollama_flags_reach_the_server_and_the_plan_runs(llm_server, tmp_path):
     prompt.write_text("Answer TURN_LEFT then SIT.\n", encoding="utf-8")
     llm_server.script("POST", "/api/generate", ollama_generate('{"commands":["TURN_LEFT","SIT"]}'))
     result = run_cli("--parser", "ollama", "--llm-url", llm_server.url, "--model", "cli-model",
-                     "--prompt", str(prompt), "--text", "turn left and sit", timeout=30)
+                     "--prompt", str(prompt), "--text", "turn left and sit", "--no-history",
+                     timeout=30)
     assert result.returncode == 0, result.stderr
     assert "[MOCK PUPPER] turn left" in result.stdout and "[MOCK PUPPER] sit" in result.stdout
     body = llm_server.requests[-1].json
@@ -62,7 +63,7 @@ def test_ollama_flags_reach_the_server_and_the_plan_runs(llm_server, tmp_path):
 def test_auto_says_which_parser_on_stderr(llm_server):
     llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
     llm_server.script("POST", "/api/generate", ollama_generate("WAVE"))
-    result = run_cli("--text", "say hello", env=subprocess_env(OLLAMA_URL=llm_server.url,
+    result = run_cli("--text", "say hello", "--no-history", env=subprocess_env(OLLAMA_URL=llm_server.url,
                                                                OLLAMA_MODEL="llama3.2:3b"))
     assert result.returncode == 0, result.stderr
     assert "parser: ollama" in result.stderr
@@ -70,7 +71,7 @@ def test_auto_says_which_parser_on_stderr(llm_server):
 
 
 def test_auto_without_ollama_falls_back_to_rules_and_says_so():
-    result = run_cli("--text", "turn left and sit",
+    result = run_cli("--text", "turn left and sit", "--no-history",
                      env=subprocess_env(OLLAMA_URL=f"http://127.0.0.1:{free_port()}"))
     assert "parser: rules" in result.stderr
     assert result.returncode == 0, result.stderr

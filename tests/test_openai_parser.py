@@ -175,3 +175,29 @@ def test_bad_answers(llm_server, reply, expected):
     with pytest.raises(ParserError) as info:
         parser.respond("x")
     assert_one_line_error(info, parser.url, expected)
+
+
+def test_falls_back_to_json_object_schema_when_json_schema_is_refused(llm_server):
+    """llama-cpp-python's server validates response_format.type against text|json_object and
+    answers the OpenAI form with HTTP 500; the parser retries once in its form and keeps it."""
+    refusal = Reply(status=500, json={"error": {"message": (
+        "1 validation error: {'type': 'literal_error', 'loc': ('body', 'response_format', 'type'),"
+        " 'msg': \"Input should be 'text' or 'json_object'\"}")}})
+    llm_server.script("POST", CHAT, refusal, openai_chat('{"commands": ["SIT"]}'))
+    parser = parser_for(llm_server)
+    assert parser.respond("sit") == '{"commands": ["SIT"]}'
+    assert parser.respond("sit") == '{"commands": ["SIT"]}'
+    formats = [r.json["response_format"] for r in llm_server.requests]
+    schema = load_config().json_schema()
+    assert formats[0]["type"] == "json_schema"
+    assert formats[1:] == [{"type": "json_object", "schema": schema}] * 2
+
+
+def test_a_server_refusing_both_schema_forms_gets_a_clear_error(llm_server):
+    llm_server.script("POST", CHAT, Reply(status=400, json={"error": {
+        "message": "response_format is not supported by this model"}}))
+    parser = parser_for(llm_server)
+    with pytest.raises(ParserError) as info:
+        parser.respond("sit")
+    assert_one_line_error(info, "structured output refused")
+    assert len(llm_server.requests) == 2  # one retry, not a loop

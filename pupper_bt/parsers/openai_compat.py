@@ -78,6 +78,9 @@ class OpenAICompatibleParser:
         self.prompt = prompt if prompt is not None else load_prompt()
         self.config = config if config is not None else load_config()
         self.use_schema = use_schema
+        # "json_schema" (OpenAI, vLLM, llama.cpp's llama-server) until a server refuses it, then
+        # "json_object" with a "schema" key (llama-cpp-python's server).
+        self.schema_style = "json_schema"
         self.max_tokens = max_tokens
         extra = {"clock": clock} if clock is not None else {}
         self.http = HttpJsonClient(
@@ -108,7 +111,7 @@ class OpenAICompatibleParser:
             "max_tokens": self.max_tokens,
             "stream": False,
         }
-        if self.use_schema:
+        if self.use_schema and self.schema_style == "json_schema":
             body["response_format"] = {
                 "type": "json_schema",
                 "json_schema": {
@@ -117,6 +120,8 @@ class OpenAICompatibleParser:
                     "schema": self.config.json_schema(),
                 },
             }
+        elif self.use_schema:
+            body["response_format"] = {"type": "json_object", "schema": self.config.json_schema()}
         return body
 
     def respond(self, text: str) -> str:
@@ -124,9 +129,23 @@ class OpenAICompatibleParser:
         model = self.model or self._discover_model()
         reply = self.http.post(self.url, self.request_body(text, model=model),
                                headers=self._headers())
+        if self._refused_json_schema(reply):
+            # llama-cpp-python's server takes only {"type": "json_object", "schema": ...}
+            # (and answers the standard form with a validation error): use that from now on.
+            log.info("%s refused response_format json_schema; using json_object + schema", self.url)
+            self.schema_style = "json_object"
+            reply = self.http.post(self.url, self.request_body(text, model=model),
+                                   headers=self._headers())
         answer = self._answer(reply, model)
         log.debug("openai-compatible %s answered %r", model, answer[:200])
         return answer
+
+    def _refused_json_schema(self, reply: HttpReply) -> bool:
+        if reply.status < 400 or not self.use_schema or self.schema_style != "json_schema":
+            return False
+        objects = reply.json_objects()
+        message = (error_text(objects[0]) if objects else None) or reply.text()
+        return "response_format" in message
 
     def _discover_model(self) -> str:
         """The first model the server lists; remembered, so this costs one request per parser."""
