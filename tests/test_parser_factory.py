@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import importlib.util
+import subprocess
+import sys
 
 import pytest
 
@@ -11,7 +13,7 @@ from pupper_bt.parsers import make_parser
 from pupper_bt.parsers.auto import choose_parser
 from pupper_bt.parsers.ollama import OllamaParser
 from pupper_bt.parsers.openai_compat import OpenAICompatibleParser
-from conftest import ROOT
+from conftest import ROOT, subprocess_env
 from fake_llm_server import (  # noqa: F401
     Reply, free_port, llm_server, ollama_generate, ollama_tags, silent_port,
 )
@@ -114,7 +116,8 @@ def test_auto_reports_a_users_mistake_instead_of_hiding_it(tmp_path):
 
 # --- llm_lab/real_llm.py -----------------------------------------------------------------------
 
-def load_lab_module():
+def load_lab_module(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "llm_lab"))  # as when run from inside llm_lab/
     spec = importlib.util.spec_from_file_location("real_llm", ROOT / "llm_lab" / "real_llm.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -125,7 +128,7 @@ def test_lab_real_llm_response_uses_the_lab_prompt_and_environment(llm_server, m
     monkeypatch.setenv("OLLAMA_URL", f"{llm_server.url}/api/generate")
     monkeypatch.setenv("OLLAMA_MODEL", "lab-model")
     llm_server.script("POST", "/api/generate", ollama_generate("MOVE_FORWARD\nTURN_LEFT\n"))
-    lab = load_lab_module()
+    lab = load_lab_module(monkeypatch)
     raw = lab.real_llm_response("Please move forward and then turn left.")
     assert raw == "MOVE_FORWARD\nTURN_LEFT"
     body = llm_server.requests[0].json
@@ -137,4 +140,15 @@ def test_lab_real_llm_response_uses_the_lab_prompt_and_environment(llm_server, m
 def test_lab_real_llm_response_raises_a_clear_error_without_a_server(monkeypatch):
     monkeypatch.setenv("OLLAMA_URL", f"http://127.0.0.1:{free_port()}/api/generate")
     with pytest.raises(ParserError, match="connection refused"):
-        load_lab_module().real_llm_response("sit")
+        load_lab_module(monkeypatch).real_llm_response("sit")
+
+
+def test_lab_real_llm_script_runs_from_inside_llm_lab(llm_server):
+    llm_server.script("POST", "/api/generate", ollama_generate("TURN_LEFT\nSIT"))
+    result = subprocess.run(
+        [sys.executable, "real_llm.py", "turn left and sit"], cwd=ROOT / "llm_lab",
+        env=subprocess_env(OLLAMA_URL=llm_server.url), capture_output=True, text=True,
+        timeout=60, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stderr
+    assert "Validated commands: TURN_LEFT, SIT" in result.stdout
+    assert "pupper_bt." not in (ROOT / "llm_lab" / "real_llm.py").read_text()  # public API only
