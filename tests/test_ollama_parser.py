@@ -74,11 +74,12 @@ def test_any_form_of_the_ollama_url_finds_the_server_root(url):
     assert OllamaParser(url=url, endpoint="chat").url == "http://h:11434/api/chat"
 
 
-@pytest.mark.parametrize("url", ["localhost:11434", "ftp://h/api/generate", "http://", "nonsense"])
+@pytest.mark.parametrize("url", ["localhost:11434", "ftp://h/api/generate", "http://", "nonsense",
+                                 "http://h:port/api/generate"])
 def test_a_malformed_url_is_refused_with_what_to_set(url):
     with pytest.raises(ParserError) as info:
         OllamaParser(url=url)
-    assert_one_line_error(info, "OLLAMA_URL")
+    assert_one_line_error(info, "OLLAMA_URL", "like http://localhost:11434/api/generate")
 
 
 def test_chat_endpoint_sends_the_prompt_as_system_message(llm_server):

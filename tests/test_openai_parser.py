@@ -88,6 +88,11 @@ def test_base_url_forms(url, base):
     assert openai_base_url(url) == base
 
 
+def test_a_malformed_base_url_says_what_to_set():
+    with pytest.raises(ParserError, match=r"OPENAI_BASE_URL \(or --llm-url\) like http://localhost:8000/v1"):
+        OpenAICompatibleParser(base_url="localhost:8000")
+
+
 def test_model_is_discovered_from_models_when_not_named(llm_server, monkeypatch):
     monkeypatch.delenv("OPENAI_MODEL", raising=False)
     llm_server.script("GET", "/v1/models",

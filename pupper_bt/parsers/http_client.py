@@ -35,13 +35,16 @@ def one_line(text: object, limit: int = _SHOWN_CHARS) -> str:
     return flat if len(flat) <= limit else flat[: limit - 3] + "..."
 
 
-def check_http_url(url: str, *, setting: str) -> str:
+def check_http_url(url: str, *, setting: str, example: str) -> str:
     """``url`` without a trailing slash, or ParserError if it is not an http(s) URL with a host."""
-    parts = urlsplit(url.strip())
-    if parts.scheme not in ("http", "https") or not parts.hostname:
-        raise ParserError(
-            f"{url!r} is not an http(s) URL: set {setting} like http://localhost:11434"
-        )
+    try:
+        parts = urlsplit(url.strip())
+        host = parts.hostname
+        parts.port  # raises ValueError for a port that is not a number
+    except ValueError:
+        host = None
+    if parts.scheme not in ("http", "https") or not host:
+        raise ParserError(f"{url!r} is not an http(s) URL: set {setting} like {example}")
     return url.strip().rstrip("/")
 
 

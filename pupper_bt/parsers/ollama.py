@@ -31,7 +31,7 @@ _ENDPOINTS = ("generate", "chat")
 
 def ollama_base_url(url: str) -> str:
     """The server root of an Ollama URL: OLLAMA_URL may name /api/generate, /api/chat or the root."""
-    base = check_http_url(url, setting=_SETTING)
+    base = check_http_url(url, setting=_SETTING, example=DEFAULT_OLLAMA_URL)
     for suffix in ("/api/generate", "/api/chat", "/api/tags", "/api"):
         if base.endswith(suffix):
             return base[: -len(suffix)]

@@ -33,7 +33,7 @@ _MAX_TOKENS = 256
 
 def openai_base_url(url: str) -> str:
     """The API base (ending /v1 or whatever prefix the server uses) from a base or full URL."""
-    base = check_http_url(url, setting=_SETTING)
+    base = check_http_url(url, setting=_SETTING, example=DEFAULT_OPENAI_BASE_URL)
     for suffix in ("/chat/completions", "/completions", "/models"):
         if base.endswith(suffix):
             base = base[: -len(suffix)]
