@@ -21,9 +21,10 @@ from .errors import (
     TreeFileError,
 )
 from .executive import ExecutionReport, Executive
+from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .parsers import MockParser, Parser, make_parser
-from .parsers.rules import RuleParser
+from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
 
@@ -58,12 +59,14 @@ __all__ = [
     "Progress",
     "PupperError",
     "RuleParser",
+    "RuleResult",
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",
     "Turn",
     "build_tree",
     "clean_utterance",
+    "evaluate",
     "execute_commands",
     "guarded",
     "load_config",

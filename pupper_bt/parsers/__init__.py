@@ -46,9 +46,8 @@ def make_parser(name: str, **options: Any) -> Parser:
     if name == "rules":
         from .rules import RuleParser
 
-        # The placeholder RuleParser takes no options; once issue 2's RuleParser(config=) lands
-        # this becomes RuleParser(**options) (only ``config`` is left in options here).
-        return RuleParser()
+        # Only the config matters offline (max_commands); the LLM options were dropped above.
+        return RuleParser(**options)
     if name == "mock":
         options.pop("config", None)  # the lab's keyword baseline has no settings
         return MockParser(**options)
