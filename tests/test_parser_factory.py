@@ -26,6 +26,8 @@ def test_offline_parsers_ignore_language_model_options(tmp_path):
     assert isinstance(make_parser("rules", **options), RuleParser)
     assert isinstance(make_parser("mock", **options, config=load_config()), MockParser)
     assert isinstance(make_parser("rules", **CLI_OPTIONS), RuleParser)
+    small = load_config().model_copy(update={"max_commands": 3})
+    assert make_parser("rules", **options, config=small).max_commands == 3  # config reaches it
 
 
 def test_llm_parsers_take_the_cli_options(tmp_path, monkeypatch):
