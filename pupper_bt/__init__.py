@@ -23,10 +23,15 @@ from .errors import (
     TreeFileError,
 )
 from .executive import ExecutionReport, Executive
+from .guard import SafetyGuard
 from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .kinematics import KinematicModel, Pose, Posture
 from .parsers import MockParser, Parser, make_parser
+from .parsers.auto import choose_parser
+from .parsers.ollama import OllamaParser
+from .parsers.openai_compat import OpenAICompatibleParser
+from .prompt import load_prompt
 from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
@@ -56,6 +61,8 @@ __all__ = [
     "MockBackend",
     "MockParser",
     "MonotonicClock",
+    "OllamaParser",
+    "OpenAICompatibleParser",
     "Parser",
     "ParserError",
     "Pipeline",
@@ -67,17 +74,20 @@ __all__ = [
     "Ros2Backend",
     "RuleParser",
     "RuleResult",
+    "SafetyGuard",
     "SimBackend",
     "StopFallback",
     "TranscriptionError",
     "TreeFileError",
     "Turn",
     "build_tree",
+    "choose_parser",
     "clean_utterance",
     "evaluate",
     "execute_commands",
     "guarded",
     "load_config",
+    "load_prompt",
     "make_parser",
     "sanitize_commands",
     "__version__",

@@ -19,12 +19,15 @@ from .behaviours import CommandAction, guarded
 from .clock import Clock
 from .commands import Command, CommandConfig, load_config
 from .errors import InputError
+from .guard import SafetyGuard
 from .parsers.base import Parser
 from .sanitize import Plan, sanitize_commands
 
 __all__ = ["Compiled", "LanguageToTree", "build_tree", "clean_utterance", "MAX_UTTERANCE_CHARS"]
 
 log = logging.getLogger("pupper_bt")
+
+_DEFAULT_GUARD = object()
 
 # A spoken or typed command is a sentence or two; anything longer is a paste accident or an attack.
 MAX_UTTERANCE_CHARS = 1000
@@ -115,30 +118,39 @@ class LanguageToTree:
         backend: Backend,
         clock: Clock,
         config: CommandConfig | None = None,
+        guard: SafetyGuard | None | object = _DEFAULT_GUARD,
     ) -> None:
         self.parser = parser
         self.backend = backend
         self.clock = clock
         self.config = config if config is not None else load_config()
+        # guard=None turns the veto off (only for measuring a parser on its own).
+        self.guard = SafetyGuard(config=self.config) if guard is _DEFAULT_GUARD else guard
 
     def plan(self, text: str) -> tuple[str, Plan]:
         """(raw parser answer, validated plan). Empty text never reaches the parser.
 
+        The parser is asked even when the guard vetoes the request, so its answer is on record
+        (the lab's tables show what the model would have done); the answer is then not used.
         Raises InputError for unusable text and ParserError when the parser cannot answer;
         callers treat both as "the robot does not move".
         """
         text = clean_utterance(text)
         if not text:
             return "", Plan.stop("empty input: nothing was said")
+        assessment = self.guard.assess(text) if self.guard is not None else None
         raw = self.parser.respond(text)
         plan = sanitize_commands(raw, max_commands=self.config.max_commands)
-        if not plan.refused and plan.names == ["STOP"]:
-            # A parser that can say why it answered STOP (the rule parser: unsafe, injection,
-            # flooding...) turns it into a refusal with that reason; a plain "stop" has none.
-            explain = getattr(self.parser, "parse", None)
-            reason = getattr(explain(text), "reason", None) if callable(explain) else None
-            if reason:
-                plan = Plan.stop(reason)
+        if assessment is not None and assessment.reason:
+            vetoed = self.guard.veto(assessment)
+            if vetoed and plan.names != ["STOP"]:
+                log.warning("safety guard vetoed %s's plan %s for %r: %s",
+                            self.parser.name, plan.names, text, vetoed)
+                plan = Plan.stop(f"{vetoed}; the {self.parser.name} parser's plan was not used")
+            elif not plan.refused and plan.names == ["STOP"]:
+                # A bare STOP to something the guard can name (unsafe, unsupported, a question)
+                # is reported as the refusal it is; a plain "stop" has no reason.
+                plan = Plan.stop(assessment.reason)
         if plan.refused:
             log.info("plan refused (%s): %r -> %r", plan.reason, text, raw[:200])
         return raw, plan

@@ -49,7 +49,8 @@ def test_mock_pipeline_from_arguments():
     for block, (text, validated, robot) in zip(blocks(result.stdout), HANDOUT, strict=True):
         lines = block.splitlines()
         assert lines[0] == f"User command: {text}"
-        assert f"Validated commands: {validated}" in lines
+        assert any(l == f"Validated commands: {validated}" or l.startswith(f"Validated commands: {validated}  (refused")
+                   for l in lines), lines
         assert [l for l in lines if l.startswith("[MOCK PUPPER]")] == robot
 
 

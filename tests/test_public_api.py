@@ -13,9 +13,9 @@ EXPECTED = {
     "ActionState", "Backend", "BackendError", "BaseBackend", "Clock", "Command", "CommandAction",
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
     "Executive", "FakeClock", "InputError", "KarelPupper", "KinematicModel", "LanguageToTree", "MockBackend", "MockParser",
-    "MonotonicClock", "Parser", "ParserError", "Pipeline", "Plan", "Pose", "Posture", "Progress", "PupperError", "Ros2Backend", "RuleParser", "RuleResult", "SimBackend",
-    "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "clean_utterance", "evaluate", "execute_commands", "guarded",
-    "load_config", "make_parser", "sanitize_commands", "__version__",
+    "MonotonicClock", "OllamaParser", "OpenAICompatibleParser", "Parser", "ParserError", "Pipeline", "Plan", "Pose", "Posture", "Progress", "PupperError", "Ros2Backend", "RuleParser", "RuleResult", "SafetyGuard", "SimBackend",
+    "StopFallback", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "choose_parser", "clean_utterance", "evaluate", "execute_commands", "guarded",
+    "load_config", "load_prompt", "make_parser", "sanitize_commands", "__version__",
 }
 
 
