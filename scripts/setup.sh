@@ -21,6 +21,9 @@ command -v dot >/dev/null 2>&1 || need_apt+=(graphviz)
 if [ "$level" = all ]; then
   command -v espeak-ng >/dev/null 2>&1 || need_apt+=(espeak-ng)
   command -v sox >/dev/null 2>&1 || need_apt+=(sox)
+  # llama-cpp-python (the llm-local extra) builds from source.
+  command -v cmake >/dev/null 2>&1 || need_apt+=(cmake)
+  command -v g++ >/dev/null 2>&1 || need_apt+=(build-essential)
   case "$(ldconfig -p 2>/dev/null)" in *libportaudio.so.2*) ;; *) need_apt+=(libportaudio2) ;; esac
 fi
 if [ ${#need_apt[@]} -gt 0 ]; then
