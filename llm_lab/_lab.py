@@ -40,7 +40,8 @@ def show(turn, parser_label):
     if turn.error:
         print(f"error: {turn.error}")
     validated = ", ".join(turn.plan.names)
-    print(f"Validated commands: {validated}" + (f"  (refused: {turn.plan.reason})" if turn.plan.refused else ""))
+    refused = f"  (refused: {turn.plan.reason})" if turn.plan.refused and not turn.error else ""
+    print(f"Validated commands: {validated}{refused}")
 
 
 def failed(turn):

@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import csv
 import io
-import re
 import sys
 from dataclasses import dataclass, field
 from importlib import resources
@@ -204,10 +203,6 @@ def voice_table(rows: Sequence[VoiceRow]) -> tuple[str, list[list[str]], list[st
     return markdown, [header, *body], accuracy
 
 
-def _slug(text: str) -> str:
-    return re.sub(r"[^a-z0-9]+", "_", text.lower()).strip("_")[:60] or "case"
-
-
 def evaluate_voice(
     cases: Sequence[Case],
     *,
@@ -283,11 +278,11 @@ def main(argv: list[str] | None = None) -> int:
         written = _write(args.out, "parser_comparison", markdown, table, "Parser comparison")
         print(markdown)
         if args.voice or args.backend == "ros2":
-            from .voice_eval import run_voice_table
+            from .evaluate_live import run_live_tables  # lazy: speech model, rclpy
 
-            voice_md, voice_rows = run_voice_table(cases, args=args, llm=llm, config=config)
-            written += _write(args.out, "voice_pipeline", voice_md, voice_rows, "Voice pipeline")
-            print(voice_md)
+            for stem, table_md, table_rows, title in run_live_tables(cases, args=args, llm=llm, config=config):
+                written += _write(args.out, stem, table_md, table_rows, title)
+                print(table_md)
     except PupperError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -73,12 +73,13 @@ class Ros2Backend(BaseBackend):
 
     def describe(self) -> dict[str, Any]:
         """``{"ros2": {...}}``: where the commands went and how many, merged into the CLI's report.
-        (The pose is the simulator's to report: read ``/pupper/sim_state``.)"""
+        ``sim_state`` is the simulator's last report (pose, state), or None on a real robot."""
         return {"ros2": {
             "cmd_vel_topic": self._bridge.cmd_vel_topic,
             "high_level_topic": self._bridge.high_level_topic,
             "twists_published": self._bridge.published_twists,
             "high_level_published": list(self._bridge.published_high_level),
+            "sim_state": self._bridge.sim_state,
         }}
 
     # -- contract ---------------------------------------------------------------------------

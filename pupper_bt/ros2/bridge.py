@@ -15,6 +15,7 @@ writer, and DDS keeps one writer's samples in order).
 from __future__ import annotations
 
 import atexit
+import json
 import logging
 import threading
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from ..errors import BackendError
 from .runtime import (
     CMD_VEL_TOPIC,
     HIGH_LEVEL_TOPIC,
+    SIM_STATE_TOPIC,
     import_rclpy,
     init_context,
     normalise_namespace,
@@ -99,6 +101,10 @@ class PupperBridge:
         self._string_type: Any = None
         self.published_twists = 0
         self.published_high_level: list[str] = []
+        # What the simulator last reported on pupper/sim_state (None with a real robot: it has
+        # no such topic). Only read for reports; nothing decides on it.
+        self.sim_state: dict | None = None
+        self.sim_state_count = 0
 
     # -- lifecycle --------------------------------------------------------------------------
     @property
@@ -137,6 +143,7 @@ class PupperBridge:
             self._cmd_pub = self._node.create_publisher(Twist, self._cmd_vel_topic, qos)
             self._hl_pub = self._node.create_publisher(String, self._high_level_topic, qos)
             self._node.create_timer(_TIMER_PERIOD_S, self._on_timer)
+            self._node.create_subscription(String, SIM_STATE_TOPIC, self._on_sim_state, qos)
             self._executor = SingleThreadedExecutor(context=self._context)
             self._executor.add_node(self._node)
         except Exception as exc:
@@ -254,6 +261,15 @@ class PupperBridge:
                 log.warning("ros2 bridge: executor stopped: %s", exc)
         finally:
             self._spinning.clear()
+
+    def _on_sim_state(self, msg: Any) -> None:
+        try:
+            state = json.loads(msg.data)
+        except ValueError:
+            return
+        if isinstance(state, dict):
+            self.sim_state = state
+            self.sim_state_count += 1
 
     def _on_timer(self) -> None:
         with self._lock:
