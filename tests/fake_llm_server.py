@@ -221,3 +221,11 @@ def llm_server():
         yield server
     finally:
         server.close()
+
+
+def assert_one_line_error(info, *fragments: str) -> str:
+    message = str(info.value)
+    assert "\n" not in message
+    for fragment in fragments:
+        assert fragment in message, message
+    return message

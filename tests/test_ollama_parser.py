@@ -10,6 +10,7 @@ from pupper_bt import FakeClock, ParserError, load_config, sanitize_commands
 from pupper_bt.parsers.ollama import OllamaParser, ollama_base_url
 from pupper_bt.prompt import load_prompt
 from fake_llm_server import (  # noqa: F401  (llm_server is a fixture)
+    assert_one_line_error,
     Reply, free_port, llm_server, ollama_chat, ollama_generate, silent_port,
 )
 
@@ -19,14 +20,6 @@ SCHEMA = load_config().json_schema()
 def parser_for(server, **options) -> OllamaParser:
     options.setdefault("read_timeout_s", 5.0)
     return OllamaParser(url=f"{server.url}/api/generate", **options)
-
-
-def assert_one_line_error(info, *fragments: str) -> str:
-    message = str(info.value)
-    assert "\n" not in message
-    for fragment in fragments:
-        assert fragment in message, message
-    return message
 
 
 # --- the request -----------------------------------------------------------------------------

@@ -9,7 +9,7 @@ import pytest
 from pupper_bt import ParserError, load_config, sanitize_commands
 from pupper_bt.parsers.openai_compat import OpenAICompatibleParser, openai_base_url
 from pupper_bt.prompt import load_prompt
-from fake_llm_server import Reply, free_port, llm_server, openai_chat  # noqa: F401
+from fake_llm_server import Reply, assert_one_line_error, free_port, llm_server, openai_chat  # noqa: F401
 
 CHAT = "/v1/chat/completions"
 
@@ -18,14 +18,6 @@ def parser_for(server, **options) -> OpenAICompatibleParser:
     options.setdefault("model", "gemma")
     options.setdefault("read_timeout_s", 5.0)
     return OpenAICompatibleParser(base_url=f"{server.url}/v1", **options)
-
-
-def assert_one_line_error(info, *fragments: str) -> str:
-    message = str(info.value)
-    assert "\n" not in message
-    for fragment in fragments:
-        assert fragment in message, message
-    return message
 
 
 def test_request_has_system_prompt_temperature_zero_and_the_schema(llm_server):
