@@ -78,19 +78,22 @@ MAX_NO_SPEECH_PROB = 0.6
 #: shortest command in the spoken set ("Stop.") has about 0.4 s of it; noise, tones and clicks 0.
 MIN_SPEECH_S = 0.15
 
-#: How people say each command, in the order given to the model as its prompt. Only commands the
-#: config allows are used. The order and wording were chosen on the lab's spoken examples and
-#: checked on a held-out set of other phrasings (bench/bench_speech.py).
+#: How people say each command. Only commands the config allows are used.
 PHRASINGS: Mapping[Command, tuple[str, ...]] = {
     Command.STAND: ("Stand up",),
     Command.SIT: ("Sit down",),
     Command.MOVE_FORWARD: ("Move forward",),
     Command.MOVE_BACKWARD: ("Move backward",),
     Command.TURN_LEFT: ("Turn left",),
-    Command.TURN_RIGHT: ("Turn right", "Turn left and sit"),
+    Command.TURN_RIGHT: ("Turn right",),
     Command.WAVE: ("Wave hello", "Say hello"),
     Command.STOP: ("Stop",),
 }
+#: One joined request, so the model expects commands chained with "and" ("turn left and sit", not
+#: "turn left and hit"). It goes after the turns: the tiny model is sensitive to the prompt's
+#: order, and this layout was the best of those measured on the lab's examples and on a held-out
+#: set of other phrasings (bench/bench_speech.py).
+JOINED_EXAMPLE = ("Turn left and sit", (Command.TURN_LEFT, Command.SIT), Command.TURN_RIGHT)
 
 # Silence added before and after the speech: Whisper hears a word that starts at the very first
 # sample less reliably ("Stop." cut at both ends), and real recordings have this margin anyway.
@@ -101,7 +104,13 @@ def vocabulary_prompt(config: CommandConfig | None = None) -> str:
     """The decoding prompt built from the allowed commands' phrasings, e.g. ``"Stand up. Sit down. ..."``."""
     config = config if config is not None else load_config()
     allowed = set(config.allowed)
-    phrases = [p for command, said in PHRASINGS.items() if command.value in allowed for p in said]
+    joined, needs, after = JOINED_EXAMPLE
+    phrases: list[str] = []
+    for command, said in PHRASINGS.items():
+        if command.value in allowed:
+            phrases.extend(said)
+        if command is after and all(c.value in allowed for c in needs):
+            phrases.append(joined)
     return " ".join(f"{p}." for p in phrases)
 
 
