@@ -42,7 +42,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .audio import SAMPLE_RATE_HZ, AudioClip, load_audio, record_audio
+from .audio import MAX_DURATION_S, SAMPLE_RATE_HZ, AudioClip, load_audio, record_audio
 from .clock import Clock, MonotonicClock
 from .commands import Command, CommandConfig, load_config
 from .errors import TranscriptionError
@@ -68,10 +68,11 @@ MODEL_ENV = "PUPPER_WHISPER_MODEL"
 BUNDLED_MODEL_NAME = "tiny.en"
 
 #: Below this confidence a transcript is "not understood": the CLI says "didn't catch that" and the
-#: robot gets [STOP] instead of a guess. On espeak-ng speech in five voices the lowest confidence of
-#: a correct transcript was about 0.35 (see bench/bench_speech.py); silence never reaches the model
-#: and white or pink noise scored well below 0.3.
-MIN_CONFIDENCE = 0.3
+#: robot gets [STOP] instead of a guess. Measured with bench/bench_speech.py (espeak-ng, five
+#: voices, prompt on): correct transcripts of motion commands scored 0.53 at the lowest (median
+#: 0.91); with the speech check turned off, a 1 kHz tone and clicks came out as "Move forward." at
+#: 0.34 and 0.32. 0.4 sits between, so the threshold is a second guard behind the speech check.
+MIN_CONFIDENCE = 0.4
 #: Whisper's own "this window has no speech" threshold (its default ``no_speech_threshold``).
 MAX_NO_SPEECH_PROB = 0.6
 #: Less speech than this, as measured by the Silero voice activity detector, is "no speech". The
@@ -238,7 +239,7 @@ class Transcriber:
         config: CommandConfig | None = None,
         device: str = "cpu",
         compute_type: str = "int8",
-        cpu_threads: int = 0,
+        cpu_threads: int | None = None,
         beam_size: int = 5,
         language: str | None = "en",
         detect_speech: bool = True,
@@ -253,7 +254,8 @@ class Transcriber:
         self._config = config
         self.device = device
         self.compute_type = compute_type
-        self.cpu_threads = cpu_threads
+        # CTranslate2's own default (4 threads) oversubscribes a 2-core machine and was slower there.
+        self.cpu_threads = cpu_threads if cpu_threads is not None else min(4, os.cpu_count() or 1)
         self.beam_size = beam_size
         self.language = language
         self.detect_speech = detect_speech
@@ -321,6 +323,10 @@ class Transcriber:
         loading the model.
         """
         clip = audio if isinstance(audio, AudioClip) else load_audio(audio)
+        if clip.duration_s > MAX_DURATION_S:  # load_audio refuses these; a hand-made clip may not
+            raise TranscriptionError(
+                f"audio is {clip.duration_s:.1f} s long (limit {MAX_DURATION_S:g} s): record one short command (3-5 s)"
+            )
         if clip.is_silent:
             return self._empty(clip, f"the audio is silent ({clip.rms_dbfs:.0f} dBFS)")
         bias = self.vocabulary_bias if vocabulary_bias is None else vocabulary_bias

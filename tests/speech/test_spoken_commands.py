@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from pupper_bt import Command, Executive, FakeClock, LanguageToTree, MockBackend, RuleParser
-from pupper_bt.audio import load_audio, write_wav
+from pupper_bt.audio import AudioClip, load_audio, write_wav
 from pupper_bt.errors import TranscriptionError
 from pupper_bt.speech import Transcriber, Transcript, speech_to_text
 
@@ -172,5 +172,12 @@ def test_bad_files_raise_one_line_errors_before_the_model(tmp_path):
 
 def test_too_long_audio_is_refused(speak, sox, tmp_path):
     long = sox(speak("Stop.", "en-us"), tmp_path / "long.wav", "pad", "0", "31")
+    fresh = Transcriber()
     with pytest.raises(TranscriptionError, match="limit 30 s"):
-        Transcriber().transcribe(long)
+        fresh.transcribe(long)
+    clip = load_audio(speak("Stop.", "en-us"))
+    too_long = AudioClip(np.tile(clip.samples, 60), "tiled", 16000, 1)  # a clip built by hand
+    assert too_long.duration_s > 30
+    with pytest.raises(TranscriptionError, match="limit 30 s"):
+        fresh.transcribe(too_long)
+    assert not fresh.loaded
