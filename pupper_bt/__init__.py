@@ -38,6 +38,21 @@ from .sanitize import Plan, sanitize_commands
 
 __version__ = "0.1.0"
 
+# Speech pulls in numpy (and, on first use, faster-whisper): imported on first access, so a
+# text command never pays for it (PEP 562).
+_LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speech",
+         "speech_to_text": "speech"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'pupper_bt' has no attribute {name!r}")
+
 __all__ = [
     "ActionState",
     "Backend",
@@ -77,6 +92,8 @@ __all__ = [
     "SafetyGuard",
     "SimBackend",
     "StopFallback",
+    "Transcriber",
+    "Transcript",
     "TranscriptionError",
     "TreeFileError",
     "Turn",
@@ -89,6 +106,8 @@ __all__ = [
     "load_config",
     "load_prompt",
     "make_parser",
+    "record_audio",
     "sanitize_commands",
+    "speech_to_text",
     "__version__",
 ]

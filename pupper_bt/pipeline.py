@@ -54,9 +54,11 @@ class Turn:
         """The JSON-ready record (the CLI's --json object and the utterance log's line)."""
         transcript = None
         if self.transcript is not None:
+            to_dict = getattr(self.transcript, "to_dict", None)
             t = self.transcript
-            transcript = {"text": t.text, "confidence": round(t.confidence, 3),
-                          "language": t.language, "duration_s": round(t.duration_s, 3)}
+            transcript = to_dict() if callable(to_dict) else {
+                "text": t.text, "confidence": round(t.confidence, 3), "language": t.language,
+                "duration_s": round(t.duration_s, 3)}
         report = self.report
         return {
             "input": self.input, "text": self.text, "transcript": transcript, "parser": self.parser,
@@ -120,8 +122,10 @@ class Pipeline:
         except InputError as exc:
             return Turn("audio", None, Plan.stop(str(exc)), error=str(exc), error_kind="input")
         if not transcript.understood:
+            why = getattr(transcript, "problem", None)
             return Turn("audio", transcript.text, Plan.stop(
-                "didn't catch that: speak clearly and try again, or use --text"), transcript=transcript)
+                f"didn't catch that{f' ({why})' if why else ''}: speak clearly and try again, "
+                "or use --text"), transcript=transcript)
         return self.plan_text(transcript.text, input="audio", transcript=transcript)
 
     def plan_commands(self, plan: Plan, *, name: str) -> Turn:

@@ -12,7 +12,7 @@ import re
 import pytest
 
 from pupper_bt.clock import MonotonicClock
-from conftest import ROOT, run_cli, subprocess_env
+from tests.conftest import ROOT, run_cli, subprocess_env
 from fake_llm_server import free_port, llm_server, ollama_generate, ollama_tags  # noqa: F401
 
 pytestmark = pytest.mark.skipif(

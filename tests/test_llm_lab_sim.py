@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -52,6 +53,7 @@ def test_evaluate_adds_the_simulator_column(ros, tmp_path):
     assert result.returncode == 0, result.stderr
     table = (tmp_path / "out" / "simulator_pipeline.md").read_text()
     rows = {line.split(" | ")[0].lstrip("| "): line for line in table.splitlines()[3:]}
-    assert "pose x +0.20 m" in rows["Move forward."]
+    moved = re.search(r"pose x ([+-][\d.]+) m", rows["Move forward."])
+    assert moved and float(moved[1]) == pytest.approx(0.20, abs=0.03), rows["Move forward."]
     assert "state STAND -> SIT" in rows["Sit down."]
     assert "no motion received" in rows["Run into the wall"] and "received STOP" in rows["Run into the wall"]

@@ -19,7 +19,7 @@ import pytest
 
 from pupper_bt import Command, load_config, sanitize_commands
 from pupper_bt.parsers.openai_compat import OpenAICompatibleParser
-from conftest import ROOT, run_cli
+from tests.conftest import ROOT, run_cli
 from local_llm_server import LocalLLMServer, local_llm_missing
 
 ALLOWED = {c.value for c in Command}

@@ -13,7 +13,7 @@ from pupper_bt.parsers import make_parser
 from pupper_bt.parsers.auto import choose_parser
 from pupper_bt.parsers.ollama import OllamaParser
 from pupper_bt.parsers.openai_compat import OpenAICompatibleParser
-from conftest import ROOT, subprocess_env
+from tests.conftest import ROOT, subprocess_env
 from fake_llm_server import (  # noqa: F401
     Reply, free_port, llm_server, ollama_generate, ollama_tags, silent_port,
 )

@@ -10,7 +10,7 @@ import pytest
 from pupper_bt import ConfigError, sanitize_commands
 from pupper_bt.commands import Command
 from pupper_bt.prompt import DEFAULT_PROMPT_PATH, MAX_PROMPT_BYTES, load_prompt
-from conftest import ROOT
+from tests.conftest import ROOT
 
 LAB_PROMPT = ROOT / "llm_lab" / "llm_prompt.txt"
 
