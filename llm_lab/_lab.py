@@ -45,9 +45,9 @@ def show(turn, parser_label):
 
 
 def failed(turn):
-    """A turn the script should report with a non-zero exit: the robot failed or a part was down.
+    """A turn the script should report with a non-zero exit: the robot failed, or the input or a part was bad.
     A refusal (an unsafe request turned into STOP) is the pipeline working, not a failure."""
-    return turn.status == "FAILURE" or turn.error_kind in ("parser", "backend")
+    return turn.status == "FAILURE" or turn.error is not None
 
 
 def run_loop(pipeline, argv, parser_label, prompt="Command> "):

@@ -134,7 +134,7 @@ def _read_wav(path: Path) -> tuple[np.ndarray, int]:
         warnings.simplefilter("always")
         try:
             rate_hz, data = wavfile.read(str(path))
-        except (ValueError, EOFError, OSError, IndexError, KeyError, TypeError) as exc:
+        except Exception as exc:  # scipy fails in many ways on malformed files (even UnboundLocalError)
             raise TranscriptionError(
                 f"audio file {path} is not a readable WAV ({_brief(exc)}): record it again or convert it to "
                 f"16-bit PCM WAV (sox IN.wav -b 16 OUT.wav)"

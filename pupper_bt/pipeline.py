@@ -120,13 +120,18 @@ class Pipeline:
         try:
             transcript = self.transcriber.transcribe(path)
         except InputError as exc:
-            return Turn("audio", None, Plan.stop(str(exc)), error=str(exc), error_kind="input")
+            return Turn("audio", None, Plan.stop(str(exc)), parser=self.parser_name, error=str(exc),
+                        error_kind="input")
         if not transcript.understood:
             why = getattr(transcript, "problem", None)
             return Turn("audio", transcript.text, Plan.stop(
                 f"didn't catch that{f' ({why})' if why else ''}: speak clearly and try again, "
-                "or use --text"), transcript=transcript)
+                "or use --text"), parser=self.parser_name, transcript=transcript)
         return self.plan_text(transcript.text, input="audio", transcript=transcript)
+
+    @property
+    def parser_name(self) -> str | None:
+        return self.parser.name if self.parser is not None else None
 
     def plan_commands(self, plan: Plan, *, name: str) -> Turn:
         """A trusted plan (a tree file): no parser involved."""

@@ -195,3 +195,23 @@ def test_write_wav_round_trip(tmp_path, tone):
 def test_to_mono_16k_accepts_an_array_directly(tone):
     out = to_mono_16k(tone(440, 1.0, 48000), 48000)
     assert len(out) == 16000 and isinstance(AudioClip(out, "array", 48000, 1).duration_s, float)
+
+
+# A RIFF header followed by anything: found by the lab's bad-audio test (scipy raised UnboundLocalError).
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=150, deadline=None)
+@given(st.binary(max_size=300))
+def test_any_bytes_after_a_riff_header_are_a_clip_or_a_one_line_error(tmp_path_factory, body):
+    from pupper_bt import TranscriptionError
+    from pupper_bt.audio import load_audio
+
+    path = tmp_path_factory.mktemp("fuzz") / "x.wav"
+    path.write_bytes(b"RIFF" + len(body).to_bytes(4, "little") + b"WAVE" + body)
+    try:
+        clip = load_audio(path)
+    except TranscriptionError as exc:
+        assert "\n" not in str(exc)
+    else:
+        assert clip is not None
