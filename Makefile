@@ -14,6 +14,10 @@ test:
 bench:
 	@bash scripts/setup.sh all
 	$(PY) bench/bench_startup.py
+	$(PY) bench/bench_rules.py
+	$(PY) bench/bench_parsers.py --parsers rules mock
+	$(PY) bench/bench_speech.py
+	$(PY) bench/bench_ros2.py
 
 renders:
 	@for t in trees/*.json; do $(PY) -m pupper_bt.run --tree $$t --dry-run --render $${t%.json}.dot -q --no-history; done
