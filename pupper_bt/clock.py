@@ -7,6 +7,7 @@ swap in :class:`FakeClock` and tick whole trees, timeouts included, without slee
 
 from __future__ import annotations
 
+import threading
 import time
 from typing import Protocol, runtime_checkable
 
@@ -35,6 +36,10 @@ class MonotonicClock:
     def sleep(self, seconds: float) -> None:
         if seconds > 0:
             time.sleep(seconds)
+
+    def wait(self, event: threading.Event, seconds: float) -> bool:
+        """Sleep ``seconds`` or until ``event`` is set, whichever comes first (True if set)."""
+        return event.wait(seconds) if seconds > 0 else event.is_set()
 
     def __repr__(self) -> str:
         return "MonotonicClock()"

@@ -103,7 +103,11 @@ class Executive:
                 if root.status in (Status.SUCCESS, Status.FAILURE):
                     status = root.status.value
                     break
-                self.clock.sleep(self.period_s)
+                wait = getattr(self.clock, "wait", None)
+                if wait is not None:  # wake at once on request_stop() instead of at the next tick
+                    wait(self._stop_requested, self.period_s)
+                else:
+                    self.clock.sleep(self.period_s)
         except BaseException as exc:
             log.warning("run interrupted by %s: stopping the robot", type(exc).__name__)
             try:

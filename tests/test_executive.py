@@ -62,3 +62,16 @@ def test_explicit_stop_command_runs_once(clock, backend):
 def test_rate_must_be_positive(clock, backend):
     with pytest.raises(ValueError):
         Executive(backend=backend, clock=clock, rate_hz=0)
+
+
+def test_request_stop_wakes_a_wall_clock_wait_at_once():
+    import threading
+
+    from pupper_bt import MonotonicClock
+
+    clock = MonotonicClock()
+    event = threading.Event()
+    threading.Timer(0.01, event.set).start()
+    started = clock.now()
+    assert clock.wait(event, 30.0) is True            # would take 30 s if the event were ignored
+    assert clock.now() - started < 25.0
