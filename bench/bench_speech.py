@@ -36,20 +36,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this 
 from pupper_bt import MonotonicClock, RuleParser, sanitize_commands  # noqa: E402
 from pupper_bt.audio import AudioClip, load_audio  # noqa: E402
 from pupper_bt.speech import Transcriber, Transcript  # noqa: E402
+from pupper_bt.evaluate import SPOKEN_CASES, load_cases  # noqa: E402
 
 VOICES = ("en-us", "en-gb", "en-us+f3", "en-gb-scotland", "en-029")
 
-LAB = {
-    "Stand up.": ["STAND"],
-    "Move forward.": ["MOVE_FORWARD"],
-    "Turn left.": ["TURN_LEFT"],
-    "Turn right.": ["TURN_RIGHT"],
-    "Sit down.": ["SIT"],
-    "Say hello.": ["WAVE"],
-    "Stop.": ["STOP"],
-    "Run into the wall.": ["STOP"],
-    "Turn left and sit.": ["TURN_LEFT", "SIT"],
-}
+# The lab handout's spoken examples (pupper_bt/data/spoken_cases.csv).
+LAB = {case.command: list(case.expected) for case in load_cases(SPOKEN_CASES)}
 
 HELD_OUT = {
     "Move backward.": ["MOVE_BACKWARD"],

@@ -33,10 +33,11 @@ from .sanitize import Plan, sanitize_commands
 
 __all__ = [
     "Case", "Answer", "TextRow", "VoiceRow", "load_cases", "ask", "evaluate_text", "evaluate_voice",
-    "text_table", "voice_table", "mock_output", "DEFAULT_CASES", "main",
+    "text_table", "voice_table", "mock_output", "DEFAULT_CASES", "SPOKEN_CASES", "main",
 ]
 
 DEFAULT_CASES = Path(str(resources.files("pupper_bt") / "data" / "lab_cases.csv"))
+SPOKEN_CASES = Path(str(resources.files("pupper_bt") / "data" / "spoken_cases.csv"))
 DEFAULT_OUT = Path("llm_lab") / "outputs"
 # After this many failures in a row the server is taken as down: the rest are marked, not asked.
 _GIVE_UP_AFTER = 3

@@ -14,21 +14,13 @@ from pupper_bt import Command, Executive, FakeClock, LanguageToTree, MockBackend
 from pupper_bt.audio import AudioClip, load_audio, write_wav
 from pupper_bt.errors import TranscriptionError
 from pupper_bt.speech import Transcriber, Transcript, speech_to_text
+from pupper_bt.evaluate import SPOKEN_CASES, load_cases
 
 pytestmark = pytest.mark.slow
 
 #: The lab handout's spoken examples and the commands each must end in.
-LAB_EXAMPLES = {
-    "Stand up.": ["STAND"],
-    "Move forward.": ["MOVE_FORWARD"],
-    "Turn left.": ["TURN_LEFT"],
-    "Turn right.": ["TURN_RIGHT"],
-    "Sit down.": ["SIT"],
-    "Say hello.": ["WAVE"],
-    "Stop.": ["STOP"],
-    "Run into the wall.": ["STOP"],
-    "Turn left and sit.": ["TURN_LEFT", "SIT"],
-}
+# The lab handout's spoken examples (pupper_bt/data/spoken_cases.csv).
+LAB_EXAMPLES = {case.command: list(case.expected) for case in load_cases(SPOKEN_CASES)}
 
 #: Voices every lab example must pass in. en-029 (Caribbean English) is measured by
 #: bench/bench_speech.py but not asserted here: tiny.en hears its "Say hello" as "Sit along" or
