@@ -101,3 +101,13 @@ def test_lab_modules_import_and_use_only_the_public_api(name):
     code = f"import {name}"
     result = subprocess.run([sys.executable, "-c", code], cwd=LAB, capture_output=True, text=True, timeout=60)
     assert result.returncode == 0, result.stderr
+
+
+def test_run_evaluation_writes_the_tables_into_outputs(tmp_path):
+    cases = tmp_path / "cases.csv"
+    cases.write_text('command,expected\nTurn left and sit,TURN_LEFT SIT\n"Don\'t sit, wave instead",WAVE\n')
+    result = lab("run_evaluation.py", "--cases", str(cases), "--llm", "rules", "--out", str(tmp_path / "out"))
+    assert result.returncode == 0, result.stderr
+    table = (tmp_path / "out" / "parser_comparison.md").read_text()
+    assert "| Don't sit, wave instead | SIT, WAVE | WAVE | WAVE | yes |" in table
+    assert "- Mock parser: 1/2 correct (50%)" in table and "- Real LLM (rules): 2/2 correct (100%)" in table

@@ -58,7 +58,8 @@ def test_voice_pipeline_drives_the_ros_simulator(ros, spoken):
     _, probe = ros.up()
     result = voice_script("--audio", str(spoken["forward"]), "--parser", "rules", env=ros.env)
     assert result.returncode == 0, result.stderr
-    state = probe.wait_state(lambda s: s["nonzero_twists_received"] > 0 and s["linear_x_mps"] == 0.0)["state"]
+    state = probe.wait_state(lambda s: s["nonzero_twists_received"] > 0 and s["linear_x_mps"] == 0.0,
+                             timeout_s=30)["state"]
     assert state["x_m"] == pytest.approx(0.20, abs=0.03)
 
 

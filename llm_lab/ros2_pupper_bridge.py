@@ -1,0 +1,48 @@
+"""The ROS 2 bridge: the only code that publishes robot commands. The LLM never does.
+
+    LLM output -> sanitize_commands() -> KarelPupper(mode="sim") -> this bridge -> ROS 2 topics
+
+It is pupper_bt's Ros2Backend. The command mapping (from commands_config.json):
+
+    MOVE_FORWARD  -> /cmd_vel linear.x  =  0.20      TURN_LEFT  -> /cmd_vel angular.z =  0.80
+    MOVE_BACKWARD -> /cmd_vel linear.x  = -0.20      TURN_RIGHT -> /cmd_vel angular.z = -0.80
+    SIT, STAND, WAVE -> /pupper/high_level_command   STOP -> zero velocity + "STOP"
+
+While a motion runs the Twist is re-published at 20 Hz; zero velocity goes out at its end, on STOP,
+on Ctrl+C and on exit. Try it by hand with the simulator running (`python -m pupper_bt.sim`):
+
+    python3 ros2_pupper_bridge.py MOVE_FORWARD TURN_LEFT SIT
+
+The names still go through sanitize_commands(): anything else makes the plan STOP.
+"""
+
+import sys
+
+import _pupper_path  # noqa: F401
+from pupper_bt import PupperError, Ros2Backend, sanitize_commands
+
+from karel_pupper import KarelPupper
+
+__all__ = ["Ros2Backend", "main"]
+
+
+def main(argv):
+    robot = KarelPupper(mode="sim")
+    plan = sanitize_commands(argv, max_commands=robot.config.max_commands)
+    print("Validated commands:", ", ".join(plan.names) + (f"  (refused: {plan.reason})" if plan.refused else ""))
+    try:
+        report = robot.run(plan)
+    except KeyboardInterrupt:
+        print("interrupted: the robot was stopped", file=sys.stderr)
+        return 130
+    except PupperError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        robot.close()
+    print("Sent:", ", ".join(report.events), f"({report.status})")
+    return 0 if report.ok and not plan.refused else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
