@@ -23,9 +23,9 @@ from typing import Callable, Sequence
 
 from .backends.mock import MockBackend
 from .clock import FakeClock
-from .commands import Command, CommandConfig, load_config
+from .commands import CommandConfig, load_config
 from .compiler import build_tree, clean_utterance
-from .errors import InputError, ParserError, PupperError
+from .errors import InputError, PupperError
 from .executive import Executive
 from .parsers import PARSERS, make_parser
 from .parsers.base import Parser

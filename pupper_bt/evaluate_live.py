@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Sequence
 
 from .commands import CommandConfig
-from .errors import BackendError, InputError, PupperError
+from .errors import BackendError, InputError
 from .evaluate import Case, VoiceRow, ask, evaluate_voice, voice_table
 from .parsers.base import Parser
 

@@ -6,7 +6,7 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
-from pupper_bt import Command, CommandAction, Executive, FakeClock, build_tree, load_config
+from pupper_bt import Command, CommandAction, Executive, build_tree, load_config
 from tests.fakes import ExplodesOn, NeverFinishes
 
 

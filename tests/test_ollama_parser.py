@@ -68,7 +68,7 @@ def test_any_form_of_the_ollama_url_finds_the_server_root(url):
 
 
 @pytest.mark.parametrize("url", ["localhost:11434", "ftp://h/api/generate", "http://", "nonsense",
-                                 "http://h:port/api/generate"])
+                                 "http://h:port/api/generate", "http://[::1/api/generate"])
 def test_a_malformed_url_is_refused_with_what_to_set(url):
     with pytest.raises(ParserError) as info:
         OllamaParser(url=url)

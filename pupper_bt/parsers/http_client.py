@@ -40,10 +40,11 @@ def check_http_url(url: str, *, setting: str, example: str) -> str:
     try:
         parts = urlsplit(url.strip())
         host = parts.hostname
-        parts.port  # raises ValueError for a port that is not a number
-    except ValueError:
-        host = None
-    if parts.scheme not in ("http", "https") or not host:
+        _ = parts.port  # raises ValueError for a port that is not a number
+        scheme = parts.scheme
+    except ValueError:  # also an unclosed IPv6 bracket, "http://[::1"
+        host, scheme = None, ""
+    if scheme not in ("http", "https") or not host:
         raise ParserError(f"{url!r} is not an http(s) URL: set {setting} like {example}")
     return url.strip().rstrip("/")
 
