@@ -5,6 +5,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -40,6 +41,8 @@ def subprocess_env(**extra: str) -> dict[str, str]:
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")]).rstrip(os.pathsep)
     env.setdefault("OLLAMA_URL", "http://127.0.0.1:9/api/generate")  # never a real server
+    # The tests' utterances never land in the user's own log.
+    env.setdefault("PUPPER_BT_HISTORY", str(Path(tempfile.gettempdir()) / "pupper_bt-tests-history.jsonl"))
     env.update(extra)
     return env
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import subprocess
 import sys
 
@@ -158,7 +159,8 @@ def test_sim_time_by_default_realtime_on_request():
     assert fast["outcomes"][0]["elapsed_s"] == pytest.approx(1.0, abs=0.06)
 
 
-def test_sigterm_mid_motion_stops_the_robot():
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT], ids=["SIGTERM", "Ctrl+C"])
+def test_signal_mid_motion_stops_the_robot(signum):
     proc = subprocess.Popen(
         [sys.executable, "-m", "pupper_bt.run", "--text", "move forward", "--parser", "rules",
          "--realtime", "--no-history"],
@@ -168,7 +170,7 @@ def test_sigterm_mid_motion_stops_the_robot():
     for line in proc.stdout:
         if line.startswith("[MOCK PUPPER] move forward"):
             break
-    proc.terminate()
+    proc.send_signal(signum)
     rest, err = proc.communicate(timeout=30)
     assert proc.returncode == 130
     assert "[MOCK PUPPER] stop" in rest
