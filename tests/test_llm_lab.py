@@ -111,3 +111,30 @@ def test_run_evaluation_writes_the_tables_into_outputs(tmp_path):
     table = (tmp_path / "out" / "parser_comparison.md").read_text()
     assert "| Don't sit, wave instead | SIT, WAVE | WAVE | WAVE | yes |" in table
     assert "- Mock parser: 1/2 correct (50%)" in table and "- Real LLM (rules): 2/2 correct (100%)" in table
+
+
+def test_mock_pipeline_interactive_prompt_on_a_terminal():
+    import os
+    import pty
+
+    master, slave = pty.openpty()
+    env = subprocess_env(PUPPER_BT_HISTORY=str(ROOT / ".pytest_cache" / "lab-history.jsonl"))
+    env.pop("PYTHONPATH")
+    proc = subprocess.Popen([sys.executable, "run_mock_pipeline.py"], cwd=LAB, env=env,
+                            stdin=slave, stdout=slave, stderr=slave)
+    os.close(slave)
+    os.write(master, b"Can you say hello?\nquit\n")
+    output = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:          # the child closed the terminal
+            break
+        if not chunk:
+            break
+        output += chunk
+    assert proc.wait(timeout=60) == 0
+    os.close(master)
+    text = output.decode(errors="replace")
+    assert "Type a command for Pupper" in text and "Command> " in text
+    assert "[MOCK PUPPER] wave" in text
