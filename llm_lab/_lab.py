@@ -50,10 +50,27 @@ def failed(turn):
     return turn.status == "FAILURE" or turn.error is not None
 
 
-def run_loop(pipeline, argv, parser_label, prompt="Command> "):
-    """Plan, show and execute each utterance; returns the exit code (1 if any plan failed)."""
-    any_failed = False
+def run_safely(robot, body):
+    """``body()`` -> exit code. Ctrl+C -> 130 and a pupper_bt error -> one line and 2; the robot
+    is closed (stopped if needed) in every case."""
+    from pupper_bt import PupperError
+
     try:
+        return body()
+    except KeyboardInterrupt:
+        print("\ninterrupted: the robot was stopped", file=sys.stderr)
+        return 130
+    except PupperError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        robot.close()
+
+
+def run_loop(pipeline, argv, parser_label, prompt="Command> "):
+    """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
+    def body():
+        any_failed = False
         for text in utterances(argv, prompt):
             print(f"User command: {text}")
             turn = pipeline.plan_text(text)
@@ -61,9 +78,6 @@ def run_loop(pipeline, argv, parser_label, prompt="Command> "):
             turn = pipeline.execute(turn)
             any_failed |= failed(turn)
             print()
-    except KeyboardInterrupt:
-        print("\ninterrupted: the robot was stopped", file=sys.stderr)
-        return 130
-    finally:
-        pipeline.robot.close()
-    return 1 if any_failed else 0
+        return 1 if any_failed else 0
+
+    return run_safely(pipeline.robot, body)

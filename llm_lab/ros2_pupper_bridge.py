@@ -19,8 +19,9 @@ The names still go through sanitize_commands(): anything else makes the plan STO
 import sys
 
 import _pupper_path  # noqa: F401
-from pupper_bt import PupperError, Ros2Backend, sanitize_commands
+from pupper_bt import Ros2Backend, sanitize_commands
 
+from _lab import run_safely
 from karel_pupper import KarelPupper
 
 __all__ = ["Ros2Backend", "main"]
@@ -30,19 +31,13 @@ def main(argv):
     robot = KarelPupper(mode="sim")
     plan = sanitize_commands(argv, max_commands=robot.config.max_commands)
     print("Validated commands:", ", ".join(plan.names) + (f"  (refused: {plan.reason})" if plan.refused else ""))
-    try:
-        report = robot.run(plan)
-    except KeyboardInterrupt:
-        print("interrupted: the robot was stopped", file=sys.stderr)
-        return 130
-    except PupperError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        robot.close()
-    print("Sent:", ", ".join(report.events), f"({report.status})")
-    return 0 if report.ok and not plan.refused else 1
 
+    def body():
+        report = robot.run(plan)
+        print("Sent:", ", ".join(report.events), f"({report.status})")
+        return 0 if report.ok and not plan.refused else 1
+
+    return run_safely(robot, body)
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))

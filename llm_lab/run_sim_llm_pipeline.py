@@ -29,10 +29,10 @@ def main(argv):
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)
     try:
         parser = make_parser(args.parser, config=robot.config, prompt_path=PROMPT_PATH)
-        return run_loop(Pipeline(parser=parser, robot=robot), args.commands, "LLM")
-    except PupperError as exc:
+    except PupperError as exc:  # e.g. an unreadable llm_prompt.txt
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    return run_loop(Pipeline(parser=parser, robot=robot), args.commands, "LLM")
 
 
 if __name__ == "__main__":

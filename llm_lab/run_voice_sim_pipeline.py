@@ -12,10 +12,10 @@ understood the robot gets STOP, never a guess. Start `python -m pupper_bt.sim` f
 import argparse
 import sys
 
-from _lab import failed, show
+from _lab import failed, run_safely, show
 from _pupper_path import PROMPT_PATH
 from karel_pupper import KarelPupper
-from pupper_bt import Pipeline, PupperError, Transcriber, make_parser, record_audio
+from pupper_bt import Pipeline, Transcriber, make_parser, record_audio
 
 
 def main(argv):
@@ -32,13 +32,13 @@ def main(argv):
     args = p.parse_args(argv)
 
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)
-    try:
+
+    def body():
         pipeline = Pipeline(parser=make_parser(args.parser, config=robot.config, prompt_path=PROMPT_PATH),
                             robot=robot, transcriber=Transcriber(model=args.whisper_model, config=robot.config))
         any_failed = False
         while True:
-            paths = args.audio or [record_audio(args.record or 4.0)]
-            for path in paths:
+            for path in args.audio or [record_audio(args.record or 4.0)]:
                 print(f"Audio: {path}")
                 turn = pipeline.plan_audio(path)
                 show(turn, "LLM")
@@ -46,17 +46,9 @@ def main(argv):
                 any_failed |= failed(turn)
                 print()
             if args.audio or not args.repeat:
-                break
-        return 1 if any_failed else 0
-    except KeyboardInterrupt:
-        print("\ninterrupted: the robot was stopped", file=sys.stderr)
-        return 130
-    except PupperError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    finally:
-        robot.close()
+                return 1 if any_failed else 0
 
+    return run_safely(robot, body)
 
 if __name__ == "__main__":
     sys.exit(main(sys.argv[1:]))
