@@ -38,6 +38,9 @@ _domains = iter(range(10_000))
 # The simulator ends a motion within the bridge's 10 ms timer plus DDS latency; allow ten times that.
 FORWARD_TOLERANCE_M = 0.02
 TURN_TOLERANCE_RAD = 0.08
+# A five-motion plan across processes (see test_sim_backend_and_the_ros_simulator_agree...).
+PLAN_TOLERANCE_M = 0.05
+PLAN_TOLERANCE_RAD = 0.2
 
 
 def ros_env() -> dict[str, str]:
@@ -374,7 +377,11 @@ def test_sim_backend_and_the_ros_simulator_agree_on_the_final_pose(ros):
     code, result, done = finish(ros.cli(text))
     assert code == 0 and result["commands"] == compiled.plan.names, result
     state = probe.settled_after(done)
-    assert state["x_m"] == pytest.approx(expected.x_m, abs=FORWARD_TOLERANCE_M)
-    assert state["y_m"] == pytest.approx(expected.y_m, abs=FORWARD_TOLERANCE_M)
+    # The simulator timestamps a Twist when its callback runs. Typically the poses agree to ~2 mm,
+    # but on a loaded 2-core CI machine one callback ran ~125 ms late (x off by 2.5 cm) over five
+    # motions, so this cross-process check allows 5 cm and 0.2 rad: still far below what a wrong
+    # mapping (0.2 m per move, 0.8 rad per turn) would give.
+    assert state["x_m"] == pytest.approx(expected.x_m, abs=PLAN_TOLERANCE_M)
+    assert state["y_m"] == pytest.approx(expected.y_m, abs=PLAN_TOLERANCE_M)
     assert math.remainder(state["theta_rad"] - expected.theta_rad, math.tau) == pytest.approx(
-        0.0, abs=TURN_TOLERANCE_RAD)
+        0.0, abs=PLAN_TOLERANCE_RAD)
