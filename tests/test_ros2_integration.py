@@ -35,9 +35,11 @@ PYTHON = sys.executable
 _DOMAIN_BASE = random.randrange(100)
 _domains = iter(range(10_000))
 
-# The simulator ends a motion within the bridge's 10 ms timer plus DDS latency; allow ten times that.
-FORWARD_TOLERANCE_M = 0.02
-TURN_TOLERANCE_RAD = 0.08
+# The simulator ends a motion within the bridge's 10 ms timer plus DDS latency, but it timestamps
+# a Twist when its callback runs, and on a loaded 2-core CI machine a callback was seen ~125 ms
+# late: allow 150 ms of motion (a wrong mapping is off by 0.2 m or 0.8 rad).
+FORWARD_TOLERANCE_M = 0.03
+TURN_TOLERANCE_RAD = 0.12
 # A five-motion plan across processes (see test_sim_backend_and_the_ros_simulator_agree...).
 PLAN_TOLERANCE_M = 0.05
 PLAN_TOLERANCE_RAD = 0.2
