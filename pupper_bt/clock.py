@@ -11,7 +11,7 @@ import threading
 import time
 from typing import Protocol, runtime_checkable
 
-__all__ = ["Clock", "MonotonicClock", "FakeClock", "wall_time_iso"]
+__all__ = ["Clock", "MonotonicClock", "FakeClock", "wall_time_iso", "monotonic_from_system_ns"]
 
 
 @runtime_checkable
@@ -74,3 +74,12 @@ class FakeClock:
 def wall_time_iso() -> str:
     """The current UTC date and time, for records people read later (never for control)."""
     return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+
+
+def monotonic_from_system_ns(system_ns: int) -> float:
+    """The MonotonicClock reading at the moment the system clock read ``system_ns``.
+
+    For timestamps another component took on the wall clock (DDS stamps when a sample *arrived*),
+    so the simulator can integrate from the arrival, not from when its callback got to run.
+    """
+    return time.monotonic() - (time.time_ns() - system_ns) / 1e9

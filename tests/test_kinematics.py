@@ -184,3 +184,20 @@ def test_distance_travelled_never_exceeds_speed_times_time(v, w, duration, step)
     pose = model.pose(clock.now() + 10.0)
     assert math.hypot(pose.x_m, pose.y_m) <= abs(v) * duration + 1e-9
     assert not pose.moving and -math.pi <= pose.theta_rad < math.pi
+
+
+def test_simulator_integrates_from_when_a_twist_arrived_not_when_its_callback_ran():
+    """A busy CPU delays the callback; DDS's receive stamp keeps the motion its real length."""
+    import time as wall
+
+    from pupper_bt import FakeClock, MonotonicClock
+    from pupper_bt.ros2.sim_node import PupperSim
+
+    sim = PupperSim(clock=MonotonicClock())
+    now = MonotonicClock().now()
+    arrived = sim._arrival({"received_timestamp": wall.time_ns() - 200_000_000})
+    assert now - 0.3 < arrived < now - 0.1                # 200 ms ago, on our clock
+    assert sim._arrival({"received_timestamp": wall.time_ns() - 5_000_000_000}) >= now  # implausible
+    assert sim._arrival(None) >= now
+    fake = PupperSim(clock=FakeClock(7.0))
+    assert fake._arrival({"received_timestamp": wall.time_ns()}) == 7.0   # only on the wall clock

@@ -34,7 +34,7 @@ import sys
 from collections import deque
 from typing import Any, Callable, Sequence
 
-from ..clock import Clock, MonotonicClock
+from ..clock import Clock, MonotonicClock, monotonic_from_system_ns
 from ..errors import PupperError
 from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
 from .runtime import (
@@ -134,8 +134,21 @@ class PupperSim:
             self._node = None
 
     # -- callbacks --------------------------------------------------------------------------
-    def _on_twist(self, msg: Any) -> None:
+    def _arrival(self, info: Any) -> float:
+        """When the sample reached this process: DDS's receive stamp on our clock, if it is
+        plausible (within the last second), else now. A callback delayed by a busy CPU then
+        does not stretch the motion it ends."""
         now = self._clock.now()
+        received_ns = info.get("received_timestamp") if isinstance(info, dict) else None
+        if received_ns and isinstance(self._clock, MonotonicClock):
+            arrival = monotonic_from_system_ns(received_ns)
+            if now - 1.0 < arrival <= now:
+                return arrival
+        return now
+
+    def _on_twist(self, msg: Any, info: Any) -> None:
+        # Two parameters: rclpy then passes the MessageInfo with DDS's receive timestamp.
+        now = self._arrival(info)
         v, w = msg.linear.x, msg.angular.z
         self.twists_received += 1
         if v != 0.0 or w != 0.0:
@@ -146,8 +159,8 @@ class PupperSim:
         if self._trace:
             self._say(f"recv cmd_vel t={now:.6f} linear_x={v:.3f} angular_z={w:.3f}")
 
-    def _on_high_level(self, msg: Any) -> None:
-        now = self._clock.now()
+    def _on_high_level(self, msg: Any, info: Any) -> None:
+        now = self._arrival(info)
         data = str(msg.data)
         self.high_level_received.append(data)
         accepted = self.model.high_level(data, now_s=now)
