@@ -93,6 +93,7 @@ class Pipeline:
         self.transcriber = transcriber
         self.history = history
         self.last_turn: Turn | None = None
+        self._compiler: LanguageToTree | None = None
 
     # -- planning (nothing moves) -------------------------------------------------------------
     def plan_text(self, text: str | bytes, *, input: str = "text", transcript: Any = None) -> Turn:
@@ -104,10 +105,11 @@ class Pipeline:
                         error_kind="input")
         if self.parser is None:
             raise ValueError("this pipeline has no parser: pass parser= to plan text")
-        compiler = LanguageToTree(parser=self.parser, backend=self.robot.backend,
-                                  clock=self.robot.clock, config=self.robot.config)
+        if self._compiler is None:  # once per pipeline, not per utterance (the guard's parser too)
+            self._compiler = LanguageToTree(parser=self.parser, backend=self.robot.backend,
+                                            clock=self.robot.clock, config=self.robot.config)
         try:
-            raw, plan = compiler.plan(text)
+            raw, plan = self._compiler.plan(text)
         except ParserError as exc:
             return Turn(input, text, Plan.stop(f"parser failed: {exc}"), parser=self.parser.name,
                         transcript=transcript, error=str(exc), error_kind="parser")
