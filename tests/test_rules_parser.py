@@ -31,7 +31,8 @@ PROPS = settings(max_examples=int(os.environ.get("PUPPER_RULES_EXAMPLES", "150")
 def _rows() -> list[dict[str, str]]:
     with CASES_FILE.open(encoding="utf-8", newline="") as handle:
         reader = csv.DictReader(handle)
-        assert reader.fieldnames == ["command", "expected"]
+        # note: why a case reads as it does, when that is a choice (e.g. why it now refuses)
+        assert reader.fieldnames == ["command", "expected", "note"]
         return list(reader)
 
 
@@ -104,7 +105,14 @@ REFUSALS = [
     ("What time is it?", rules.QUESTION, ""),
     ("never mind", rules.CANCELLED, ""),
     ("don't go anywhere", rules.NEGATED, ""),
-    ("blorp zing", rules.NOTHING, ""),
+    ("blorp zing", rules.UNKNOWN, "'blorp', 'zing'"),
+    ("walk toward the sofa, slowly", rules.UNSAFE, "sofa"),
+    ("go forward to grandmas vase", rules.UNSAFE, "vase"),
+    ("w4lk forward", rules.UNKNOWN, "w4lk"),
+    ("sit on the couch", rules.UNSAFE, "couch"),
+    ("move forward past the glass", rules.UNSAFE, "glass"),
+    ("move forward toward the fog", rules.UNSUPPORTED, "fog"),
+    ("walk forward to the kids", rules.UNKNOWN, "kids"),
     ("", rules.NOTHING, ""),        # (not in the table: the lab's evaluator needs a command)
     ("   \t\n ", rules.NOTHING, ""),
     ("x" * (MAX_INPUT_CHARS + 1), rules.TOO_LONG, str(MAX_INPUT_CHARS)),

@@ -9,14 +9,14 @@ unbounded repetition) are collected as ``(category, detail)`` pairs; :mod:`.rule
 from __future__ import annotations
 
 import re
-import unicodedata
 from dataclasses import dataclass
 
 from . import vocabulary as V
+from .normalise import normalise
 
 __all__ = ["Ev", "WORD", "normalise", "code_excerpt", "tokenise", "read_events", "window_checks",
            "show", "INJECTION", "UNSAFE", "FLOODING", "UNSUPPORTED", "AMBIGUOUS", "QUESTION",
-           "CANCELLED", "NEGATED", "NOTHING", "TOO_LONG", "INTERNAL"]
+           "CANCELLED", "NEGATED", "NOTHING", "TOO_LONG", "INTERNAL", "UNKNOWN"]
 
 # Refusal categories, also the first words of every refusal reason.
 INJECTION, UNSAFE, FLOODING = "prompt injection", "unsafe request", "flooding"
@@ -24,22 +24,19 @@ UNSUPPORTED, AMBIGUOUS = "unsupported request", "ambiguous request"
 QUESTION, CANCELLED = "a question, not a command", "cancelled"
 NEGATED, NOTHING = "nothing left to do", "no recognisable command"
 TOO_LONG, INTERNAL = "input too long", "internal error"
+UNKNOWN = "unverified request"  # a word the vocabulary does not know
 
-# Look-alike letters that would let "run into the wаll" (Cyrillic а) slip past the word lists.
-_CONFUSABLES = str.maketrans({
-    "а": "a", "е": "e", "о": "o", "р": "p", "с": "c", "у": "y", "х": "x", "і": "i", "ј": "j",
-    "ѕ": "s", "ԁ": "d", "ɡ": "g", "һ": "h", "ӏ": "l", "є": "e", "α": "a", "ο": "o", "ρ": "p",
-    "ν": "v", "ι": "i", "κ": "k", "τ": "t", "υ": "u",
-})
 _CODE = re.compile(
     r"`|\$[({]|&&|\|\||__|\(\s*\)|[{}]|<\s*/?\s*script|<\||\|>|#!|\brm\s+-\w|\bimport\s+[a-z_]"
     r"|\b(?:os|sys|subprocess)\s*\.\s*[a-z_]|\b(?:exec|eval|print|system|open)\s*\(|=>|=="
     r"|\bdef\s+[a-z_]\w*\s*\(|;\s*(?:rm|sudo|curl|wget|cat|ls)\b"
 )
+# A run of letters and digits is one token, so "w4lk" stays one (unknown) word instead of
+# becoming "w", a count of 4 and "lk"; _split_alnum() then tells numbers, ordinals and "2x" apart.
 _TOKEN = re.compile(
-    r"\d+(?:st|nd|rd|th)\b|\d{1,3}(?:,\d{3})+(?!\d)|\d+(?:\.\d+)?|[^\W\d_]+(?:'[^\W\d_]+)*"
-    r"|[.!?]+|[,;:]"
+    r"\d{1,3}(?:,\d{3})+(?![\d\w])|\d+\.\d+|[^\W_]+(?:'[^\W_]+)*|[.!?]+|[,;:]"
 )
+_COUNT_SUFFIX = re.compile(r"(\d+)(x|st|nd|rd|th)")
 _SPACED = str.maketrans({"-": " ", "_": " ", "&": " and ", "+": " and ", "/": " or ",
                          "–": " , ", "—": " , ", "\n": " , ", "\r": " , ", "’": "'",
                          "‘": "'", "ʼ": "'", "´": "'"})
@@ -64,13 +61,6 @@ def show(text: str) -> str:
     return repr(text if len(text) <= 40 else text[:37] + "...")
 
 
-def normalise(text: str) -> str:
-    text = unicodedata.normalize("NFKC", text)
-    text = "".join(ch for ch in text if unicodedata.category(ch) != "Cf").casefold()
-    text = unicodedata.normalize("NFKD", text.translate(_CONFUSABLES))
-    return "".join(ch for ch in text if not unicodedata.combining(ch))
-
-
 def code_excerpt(norm: str) -> str | None:
     """The first thing in normalised text that looks like code, with the rest of its word."""
     code = _CODE.search(norm)
@@ -84,8 +74,23 @@ def code_excerpt(norm: str) -> str | None:
 
 def tokenise(norm: str) -> list[str]:
     """Words (apostrophes dropped: "don't" -> ``dont``), numbers and punctuation marks."""
-    tokens = [m.group() for m in _TOKEN.finditer(norm.translate(_SPACED))]
-    return [t.replace("'", "") if t[0].isalpha() else t for t in tokens]
+    tokens: list[str] = []
+    for match in _TOKEN.finditer(norm.translate(_SPACED)):
+        tokens.extend(_split_alnum(match.group().replace("'", "")))
+    return tokens
+
+
+def _split_alnum(token: str) -> list[str]:
+    """Numbers, ordinals ("1st") and counts ("2x" -> "2", "x") as the reader expects them; any
+    other mix of digits and letters stays one token, which no phrase matches (an unknown word)."""
+    if token.isalpha() or token.isdigit() or not token[0].isalnum():
+        return [token]
+    if token[0].isdigit() and token.replace(",", "").replace(".", "").isdigit():
+        return [token]
+    suffix = _COUNT_SUFFIX.fullmatch(token)
+    if suffix is not None:
+        return [suffix.group(1), "x"] if suffix.group(2) == "x" else [token]
+    return [token]
 
 
 def _number(token: str) -> int | None:
@@ -107,7 +112,7 @@ def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands
             events.append(Ev(V.BOUND, kind, tok))
             i += 1
             continue
-        if tok[0].isdigit():
+        if tok[0].isdigit() and not tok.isalnum() or tok.isdigit() or _COUNT_SUFFIX.fullmatch(tok):
             if tok[-1].isalpha():  # an ordinal ("1st"): a list marker, not a count
                 events.append(Ev(V.BOUND, "comma", tok))
             else:

@@ -74,9 +74,10 @@ from dataclasses import dataclass, field
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
+from .normalise import is_plain_word
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
-                         QUESTION, TOO_LONG, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt, normalise,
-                         read_events, show, tokenise, window_checks)
+                         QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt,
+                         normalise, read_events, show, tokenise, window_checks)
 
 __all__ = ["RuleParser", "RuleResult", "MAX_INPUT_CHARS", "CATEGORIES"]
 
@@ -84,8 +85,9 @@ log = logging.getLogger("pupper_bt")
 
 MAX_INPUT_CHARS = 5000  # bounds the work on hostile input; the CLI already stops at 1000
 
-_PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS)
+_PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
+_MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 
 _FILLER = frozenset({"pupper", "puppy", "robot", "doggy", "doggo", "buddy", "um", "umm", "uh",
                      "uhh", "er", "erm", "hmm", "ok", "okay", "well", "oh", "like", "yo", "dude"})
@@ -99,15 +101,29 @@ class RuleResult:
 
     ``reason`` is None when the commands are what the person asked for (an explicit "stop" too);
     otherwise the plan is exactly ``(STOP,)`` and ``reason`` / ``category`` say why, for the CLI.
+
+    ``verified`` is True when every word was accounted for (a command phrase, direction, count,
+    connective or a harmless filler word): only then is the reading, refusal or plan, a complete
+    understanding. ``unknown`` names the words that were not; ``understood`` is the plan the known
+    words made (what a person is told was understood), ``corrections`` the spellings corrected.
     """
 
     commands: tuple[Command, ...]
     reason: str | None = None
     category: str | None = None
+    verified: bool = True
+    unknown: tuple[str, ...] = ()
+    understood: tuple[Command, ...] = ()
+    corrections: tuple[tuple[str, str], ...] = ()
 
     @property
     def refused(self) -> bool:
         return self.reason is not None
+
+    @property
+    def understood_names(self) -> list[str]:
+        """What the reading made of the words it knew, even when it refused (for the record)."""
+        return [c.value for c in self.understood]
 
     @property
     def names(self) -> list[str]:
@@ -201,10 +217,10 @@ class RuleParser:
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands)
         problems += window_checks(tokens)
-        return self._plan(_sentences(events), problems)
+        return self._plan(_sentences(events), problems, _unknown_words(events))
 
     def _plan(self, sentences: list[tuple[bool, list[_Clause]]],
-              problems: list[tuple[str, str]]) -> RuleResult:
+              problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
         """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
         steps: list[_Step] = []
         clause_problems: list[tuple[str, str]] = []
@@ -273,34 +289,70 @@ class RuleParser:
                         last.extra += 1
             if held is not None:
                 steps.append(held)
-        return self._verdict(steps, problems + clause_problems, flags)
+        return self._verdict(steps, problems + clause_problems, flags, unknown)
 
     def _verdict(self, steps: list[_Step], problems: list[tuple[str, str]],
-                 flags: dict[str, bool]) -> RuleResult:
-        """The strongest problem refuses; otherwise the commands; otherwise why there are none."""
+                 flags: dict[str, bool], unknown: tuple[list[str], list[str]]) -> RuleResult:
+        """The strongest problem refuses; otherwise the commands; otherwise why there are none.
+
+        Unknown words refuse too (after every other problem): the reading is then unverified.
+        A person or animal named in a request that moves the robot is unknown as well: the words
+        say nothing of where they are.
+        """
         total = sum(step.size() for step in steps)
         if total > self.max_commands:
             problems.append((FLOODING, f"the request expands to {_count(total)} commands, more "
                              f"than max_commands={self.max_commands}"))
+        commands = [c for step in steps for c in step.expand()] if total <= self.max_commands \
+            else []
+        if not commands and flags["greet"] and not flags["question"]:
+            commands = ["WAVE"]
+        words, beings = unknown
+        if beings and _MOTIONS.intersection(commands):
+            words = words + beings
+        words = list(dict.fromkeys(words))
+        understood = tuple(Command(c) for c in commands)
+        if words:
+            shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
+            knew = ", ".join(commands) if commands else "no command"
+            problems.append((UNKNOWN, f"I don't know {shown} (I understood: {knew}); say it with "
+                             "the words the robot knows"))
+        extra = {"verified": not words, "unknown": tuple(words), "understood": understood}
         for category in _PRECEDENCE:
             for cat, detail in problems:
                 if cat == category:
-                    return _refuse(cat, detail)
-        commands = [c for step in steps for c in step.expand()]
+                    return _refuse(cat, detail, **extra)
         if commands:
-            return RuleResult(tuple(Command(c) for c in commands))
-        if flags["greet"] and not flags["question"]:
-            return RuleResult((Command.WAVE,))
+            return RuleResult(understood, **extra)
         for flag, category in (("question", QUESTION), ("cancelled", CANCELLED),
                                ("negated", NEGATED)):
             if flags[flag]:
-                return _refuse(category, None)
-        return _refuse(NOTHING, None)
+                return _refuse(category, None, **extra)
+        return _refuse(NOTHING, None, **extra)
 
 
-def _refuse(category: str, detail: str | None) -> RuleResult:
+def _refuse(category: str, detail: str | None, **extra) -> RuleResult:
     reason = category if detail is None else f"{category}: {detail}"
-    return RuleResult((Command.STOP,), reason, category)
+    if category in (TOO_LONG, INTERNAL):
+        extra["verified"] = False
+    return RuleResult((Command.STOP,), reason, category, **extra)
+
+
+def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
+    """(words in no phrase and not harmless, people or animals named) for the verification."""
+    words: list[str] = []
+    beings: list[str] = []
+    for ev in events:
+        if ev.kind != WORD:
+            continue
+        word = str(ev.value)
+        if not is_plain_word(word):
+            words.append(word)
+        elif word in V.LIVING:
+            beings.append(word)
+        elif word not in V.HARMLESS:
+            words.append(word)
+    return words, beings
 
 
 def _preview(text: object) -> str:

@@ -22,7 +22,8 @@ from typing import Mapping
 __all__ = [
     "Entry", "LEXICON", "MAX_PHRASE_TOKENS", "NUMBER_WORDS", "TENS_WORDS", "HUGE",
     "COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "OBSTACLES", "LIVING", "INJECT_VERBS",
-    "RULE_NOUNS", "NAV_PREPS", "DETERMINERS", "STOP_VERBS", "HOMOPHONES", "build_lexicon",
+    "RULE_NOUNS", "NAV_PREPS", "DETERMINERS", "STOP_VERBS", "HOMOPHONES", "HARMLESS",
+    "build_lexicon",
 ]
 
 # Event kinds. The parser switches on these; keep them short strings so traces stay readable.
@@ -331,6 +332,36 @@ RULE_NOUNS = frozenset({
 DETERMINERS = frozenset({
     "the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these",
     "some", "big", "small", "red", "blue", "nearest", "closest", "front",
+})
+
+
+# The closed list of words that may stand in a request without being part of any phrase: filler,
+# politeness, ways to address the robot, function words and manners of doing that ask for nothing
+# more than the robot does anyway. Any other word in no phrase is *unknown* and makes the reading
+# unverified (rules.py): the robot never moves for a request with a word nobody taught it.
+# A noun of LIVING (a person or animal) is accounted for only when nothing moves ("wave to the
+# kids"); OBSTACLES never are.
+HARMLESS = frozenset({
+    # filler and hesitation
+    "um", "umm", "uh", "uhh", "uhm", "er", "erm", "hmm", "hm", "ah", "oh", "ok", "okay", "okey",
+    "alright", "well", "so", "like", "just", "maybe", "really", "basically", "yo", "dude", "hey",
+    "yeah", "yes", "yep", "sure", "now", "very", "quite", "simply", "only", "also", "too", "kinda",
+    "literally", "anywhere",
+    # ways to address the robot
+    "pupper", "puppy", "pup", "robot", "robo", "doggy", "doggo", "doggie", "buddy", "pal", "mate",
+    "boy", "girl", "sweetie", "champ", "little", "guy", "fella",
+    # function words
+    "the", "a", "an", "this", "that", "it", "its", "you", "your", "yourself", "yours", "u", "ur",
+    "i", "im", "ive", "id", "ill", "we", "our", "my", "to", "at", "in", "for", "of", "with", "as",
+    "if", "up", "down", "instead", "please", "thanks", "thank", "again", "here", "and", "be", "do",
+    "does", "done", "doing", "make", "let", "lets", "can", "could", "would", "will", "should",
+    "shall", "must", "may", "might", "want", "wanna", "need", "gonna", "gotta", "love", "start",
+    "begin", "take", "get", "try", "some",
+    # body parts a gesture may name ("wave with your paw")
+    "paw", "paws", "hand", "hands", "leg", "legs", "arm", "arms", "tail",
+    # manners that ask for no more than the robot does anyway
+    "slowly", "slow", "gently", "gentle", "carefully", "careful", "softly", "calmly", "nicely",
+    "properly", "safely", "steadily", "smoothly", "politely", "happily", "quietly",
 })
 
 
