@@ -19,7 +19,7 @@ from .behaviours import CommandAction, guarded
 from .clock import Clock
 from .commands import Command, CommandConfig, load_config
 from .errors import InputError
-from .guard import SafetyGuard
+from .guard import Decision, SafetyGuard
 from .parsers.base import Parser
 from .sanitize import Plan, sanitize_commands
 
@@ -127,33 +127,30 @@ class LanguageToTree:
         # guard=None turns the veto off (only for measuring a parser on its own).
         self.guard = SafetyGuard(config=self.config) if guard is _DEFAULT_GUARD else guard
 
-    def plan(self, text: str) -> tuple[str, Plan]:
-        """(raw parser answer, validated plan). Empty text never reaches the parser.
+    def decide(self, text: str) -> Decision:
+        """The guard's decision for ``text``: the plan, whether it is verified, who answered.
 
-        The parser is asked even when the guard vetoes the request, so its answer is on record
-        (the lab's tables show what the model would have done); the answer is then not used.
-        Raises InputError for unusable text and ParserError when the parser cannot answer;
-        callers treat both as "the robot does not move".
+        Raises InputError for unusable text and ParserError when a parser that had to be asked
+        cannot answer; callers treat both as "the robot does not move".
         """
         text = clean_utterance(text)
         if not text:
-            return "", Plan.stop("empty input: nothing was said")
-        assessment = self.guard.assess(text) if self.guard is not None else None
-        raw = self.parser.respond(text)
-        plan = sanitize_commands(raw, max_commands=self.config.max_commands)
-        if assessment is not None and assessment.reason:
-            vetoed = self.guard.veto(assessment)
-            if vetoed and plan.names != ["STOP"]:
-                log.warning("safety guard vetoed %s's plan %s for %r: %s",
-                            self.parser.name, plan.names, text, vetoed)
-                plan = Plan.stop(f"{vetoed}; the {self.parser.name} parser's plan was not used")
-            elif not plan.refused and plan.names == ["STOP"]:
-                # A bare STOP to something the guard can name (unsafe, unsupported, a question)
-                # is reported as the refusal it is; a plain "stop" has no reason.
-                plan = Plan.stop(assessment.reason)
-        if plan.refused:
-            log.info("plan refused (%s): %r -> %r", plan.reason, text, raw[:200])
-        return raw, plan
+            return Decision(raw="", plan=Plan.stop("empty input: nothing was said"), verified=True,
+                            stage=self.parser.name, reading=None)
+        if self.guard is None:  # measuring a parser on its own: nothing is verified
+            raw = self.parser.respond(text)
+            plan = sanitize_commands(raw, max_commands=self.config.max_commands)
+            return Decision(raw=raw, plan=plan, verified=False, stage=self.parser.name,
+                            reading=None)
+        decision = self.guard.decide(text, self.parser)
+        if decision.plan.refused:
+            log.info("plan refused (%s): %r -> %r", decision.plan.reason, text, decision.raw[:200])
+        return decision
+
+    def plan(self, text: str) -> tuple[str, Plan]:
+        """(raw answer of the channel that answered, validated plan); see :meth:`decide`."""
+        decision = self.decide(text)
+        return decision.raw, decision.plan
 
     def build(self, plan: Plan) -> py_trees.behaviour.Behaviour:
         return build_tree(plan, backend=self.backend, clock=self.clock, config=self.config)

@@ -49,6 +49,19 @@ class Turn:
     error: str | None = None
     error_kind: str | None = None
     extra: dict = field(default_factory=dict)
+    decision: Any = None  # the guard's Decision (pupper_bt.guard) for parsed text
+
+    @property
+    def verified(self) -> bool | None:
+        """True: the plan is a verified rule reading (or agrees with one); False: a model's plan
+        the rules could not verify; None: nothing to verify (a tree file, unusable input)."""
+        return None if self.decision is None else self.decision.verified
+
+    @property
+    def needs_confirmation(self) -> bool:
+        """An unverified plan that would move the robot: someone must say yes before it runs."""
+        return self.decision is not None and self.decision.needs_confirmation \
+            and self.error_kind is None
 
     def record(self) -> dict:
         """The JSON-ready record (the CLI's --json object and the utterance log's line)."""
@@ -69,7 +82,9 @@ class Turn:
                 {"command": o.command.value, "status": o.status, "reason": o.reason,
                  "elapsed_s": round(o.elapsed_s, 3)} for o in report.outcomes
             ] if report else [],
-            "error": self.error, **self.extra,
+            "error": self.error,
+            **(self.decision.record() if self.decision is not None else {"verified": None}),
+            **self.extra,
         }
 
 
@@ -78,6 +93,9 @@ class Pipeline:
 
     ``history``: a path for the utterance log, None for the default location, False for none.
     ``transcriber``: anything with ``transcribe(path) -> Transcript`` (needed only for audio).
+    ``confirm``: ``confirm(turn) -> bool``, asked before an unverified plan runs (an interactive
+    front end shows the plan and asks the person); without it such a plan is refused, unless
+    ``allow_unverified`` is True (the veto and the config's limits still apply).
     """
 
     def __init__(
@@ -87,11 +105,15 @@ class Pipeline:
         robot: KarelPupper,
         transcriber: Any = None,
         history: str | Path | None | bool = None,
+        confirm: Callable[[Turn], bool] | None = None,
+        allow_unverified: bool = False,
     ) -> None:
         self.parser = parser
         self.robot = robot
         self.transcriber = transcriber
         self.history = history
+        self.confirm = confirm
+        self.allow_unverified = allow_unverified
         self.last_turn: Turn | None = None
         self._compiler: LanguageToTree | None = None
 
@@ -109,11 +131,12 @@ class Pipeline:
             self._compiler = LanguageToTree(parser=self.parser, backend=self.robot.backend,
                                             clock=self.robot.clock, config=self.robot.config)
         try:
-            raw, plan = self._compiler.plan(text)
+            decision = self._compiler.decide(text)
         except ParserError as exc:
             return Turn(input, text, Plan.stop(f"parser failed: {exc}"), parser=self.parser.name,
                         transcript=transcript, error=str(exc), error_kind="parser")
-        return Turn(input, text, plan, parser=self.parser.name, raw=raw, transcript=transcript)
+        return Turn(input, text, decision.plan, parser=decision.stage, raw=decision.raw,
+                    transcript=transcript, decision=decision)
 
     def plan_audio(self, path: str | Path) -> Turn:
         """Transcribe, then plan the words. Audio that was not understood is a STOP, never a guess."""
@@ -162,6 +185,8 @@ class Pipeline:
             elif dry_run:
                 turn = replace(turn, status="REFUSED" if turn.plan.refused else "DRY_RUN")
             else:
+                if turn.needs_confirmation:
+                    turn = self._confirmed(turn)
                 if before_run is not None:
                     before_run()
                 report = self.robot.run_tree(root if root is not None else self.tree(turn))
@@ -180,6 +205,24 @@ class Pipeline:
             self.last_turn = turn
             self._log(turn)
         return turn
+
+    def _confirmed(self, turn: Turn) -> Turn:
+        """The turn as it may run: its unverified plan if someone said yes, else a refusal."""
+        names = ", ".join(turn.plan.names)
+        if self.allow_unverified:
+            return replace(turn, extra={**turn.extra, "confirmation": "allowed without asking"})
+        if self.confirm is None:
+            answer, why = "not asked", "nobody could confirm it: run interactively to be asked, " \
+                "or pass --allow-unverified"
+        else:
+            answer = "yes" if self.confirm(turn) else "no"
+            why = "it was not confirmed"
+        extra = {**turn.extra, "confirmation": answer}
+        if answer == "yes":
+            return replace(turn, extra=extra)
+        log.info("unverified plan %s from %s not run: %s", names, turn.parser, why)
+        return replace(turn, extra=extra, plan=Plan.stop(
+            f"unverified plan ({names}, from the {turn.parser} parser) not run: {why}"))
 
     def say(self, text: str) -> Turn:
         return self.execute(self.plan_text(text))

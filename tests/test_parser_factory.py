@@ -103,10 +103,21 @@ def test_auto_probe_gives_up_after_its_short_connect_timeout():
     assert "no connection within 0.1 s" in note
 
 
-def test_auto_through_make_parser_returns_just_the_parser(llm_server):
+def test_auto_through_make_parser_is_the_rules_first_cascade(llm_server):
     llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
     parser = make_parser("auto", **{**CLI_OPTIONS, "url": llm_server.url, "model": "llama3.2:3b"})
-    assert isinstance(parser, OllamaParser)
+    assert parser.name == "auto" and parser.respond("turn left and sit") == "TURN_LEFT\nSIT"
+    assert llm_server.requests == []                  # building it and using the rules: no probe
+    model, found = parser.model_for_unverified()
+    assert isinstance(model, OllamaParser) and "llama3.2:3b" in found
+    parser.model_for_unverified()
+    assert [r.path for r in llm_server.requests] == ["/api/tags"]    # probed once, then kept
+
+
+def test_auto_cascade_without_a_model_says_why():
+    parser = make_parser("auto", url=f"http://127.0.0.1:{free_port()}")
+    model, why = parser.model_for_unverified()
+    assert model is None and "connection refused" in why and "ollama serve" in why
 
 
 def test_auto_reports_a_users_mistake_instead_of_hiding_it(tmp_path):

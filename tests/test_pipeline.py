@@ -6,7 +6,8 @@ import json
 
 import pytest
 
-from pupper_bt import Command, KarelPupper, MockBackend, MockParser, ParserError, execute_commands
+from pupper_bt import (Command, KarelPupper, MockBackend, MockParser, ParserError, RuleParser,
+                       execute_commands)
 from pupper_bt.pipeline import Pipeline
 from tests.fakes import ExplodesOn, ScriptedParser
 
@@ -66,7 +67,7 @@ def test_interrupt_is_logged_then_reraised(clock, lines, tmp_path):
     pipeline = Pipeline(parser=ScriptedParser("MOVE_FORWARD"), robot=KarelPupper(backend=backend, clock=clock),
                         history=log)
     with pytest.raises(KeyboardInterrupt):
-        pipeline.say("go")
+        pipeline.say("go forward")
     [record] = read(log)
     assert record["status"] == "PREEMPTED" and record["events"] == ["move forward", "stop"]
 
@@ -128,3 +129,68 @@ def test_karel_close_after_a_failed_run_stops(clock, lines):
 def test_karel_rejects_unknown_mode():
     with pytest.raises(ValueError, match="mode"):
         KarelPupper("hardware-yolo")
+
+
+# -- two channels: a model's plan runs only as the verified rule reading, or once confirmed ------
+
+def _pipeline(answer, clock, lines, **options):
+    robot = KarelPupper(backend=MockBackend(clock=clock, echo=lines.append), clock=clock)
+    return Pipeline(parser=ScriptedParser(answer), robot=robot, history=False, **options)
+
+
+def test_a_model_plan_that_agrees_with_the_verified_reading_runs(clock, lines):
+    turn = _pipeline("SIT", clock, lines).say("please sit down")
+    assert turn.status == "SUCCESS" and turn.verified is True and lines == ["[MOCK PUPPER] sit"]
+    record = turn.record()
+    assert record["rule_plan"] == ["SIT"] and record["model_plan"] == ["SIT"]
+    assert record["stage"] == "scripted" and record["verified"] is True
+
+
+def test_a_model_plan_that_disagrees_with_the_verified_reading_is_refused(clock, lines):
+    turn = _pipeline("MOVE_FORWARD\n" * 8, clock, lines).say("sit")
+    assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
+    assert "disagree" in turn.plan.reason and "SIT" in turn.plan.reason
+    record = turn.record()
+    assert record["rule_plan"] == ["SIT"] and record["model_plan"] == ["MOVE_FORWARD"] * 8
+
+
+def test_a_model_cannot_overrule_a_verified_refusal(clock, lines):
+    turn = _pipeline("MOVE_FORWARD", clock, lines).say("do a backflip")
+    assert turn.status == "REFUSED" and "backflip" in turn.plan.reason and lines[-1].endswith("stop")
+
+
+def test_an_unverified_model_plan_is_refused_without_someone_to_confirm_it(clock, lines):
+    turn = _pipeline("MOVE_FORWARD", clock, lines).say("walk forward towards grandpas armchair")
+    assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
+    assert "not run" in turn.plan.reason and "--allow-unverified" in turn.plan.reason
+    record = turn.record()
+    assert record["verified"] is False and record["confirmation"] == "not asked"
+    assert "armchair" in record["unknown_words"] and record["model_plan"] == ["MOVE_FORWARD"]
+
+
+@pytest.mark.parametrize("answer,ran", [(True, True), (False, False)])
+def test_an_unverified_model_plan_runs_only_when_confirmed(clock, lines, answer, ran):
+    asked = []
+    pipeline = _pipeline("TURN_LEFT\nSIT", clock, lines,
+                         confirm=lambda turn: asked.append(turn.plan.names) or answer)
+    turn = pipeline.say("twirl leftwards then plop down")
+    assert asked == [["TURN_LEFT", "SIT"]]
+    assert turn.record()["confirmation"] == ("yes" if answer else "no")
+    if ran:
+        assert turn.status == "SUCCESS" and lines == ["[MOCK PUPPER] turn left", "[MOCK PUPPER] sit"]
+    else:
+        assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
+
+
+def test_allow_unverified_runs_the_plan_but_never_past_the_veto(clock, lines):
+    pipeline = _pipeline("MOVE_FORWARD", clock, lines, allow_unverified=True)
+    assert pipeline.say("scoot forth a smidge").status == "SUCCESS"
+    assert pipeline.say("walk forward into the glass door").status == "REFUSED"
+    assert lines == ["[MOCK PUPPER] move forward", "[MOCK PUPPER] stop"]
+
+
+def test_the_rule_parser_alone_never_moves_for_unknown_words(clock, lines):
+    robot = KarelPupper(backend=MockBackend(clock=clock, echo=lines.append), clock=clock)
+    turn = Pipeline(parser=RuleParser(), robot=robot, history=False, allow_unverified=True).say(
+        "walk forward like a ninja")
+    assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]

@@ -36,8 +36,9 @@ def make_parser(name: str, **options: Any) -> Parser:
     Options (None values are ignored, so the CLI can pass its flags as they are): ``prompt_path``
     (a prompt file; or ``prompt``, the text), ``model``, ``url`` (Ollama URL or OpenAI base URL),
     ``api_key`` (OpenAI-compatible only), ``config`` (a CommandConfig); anything else goes to the
-    parser's constructor. ``rules`` and ``mock`` ignore the language-model options. For ``auto``
-    this returns just the parser: call :func:`~pupper_bt.parsers.auto.choose_parser` for the note.
+    parser's constructor. ``rules`` and ``mock`` ignore the language-model options. ``auto`` is
+    the :class:`~pupper_bt.parsers.auto.CascadeParser` (rules first, a model only for what they
+    cannot verify); :func:`~pupper_bt.parsers.auto.choose_parser` is its one-off Ollama probe.
     """
     options = {key: value for key, value in options.items() if value is not None}
     if name in ("rules", "mock"):
@@ -65,7 +66,7 @@ def make_parser(name: str, **options: Any) -> Parser:
             options["base_url"] = options.pop("url")
         return OpenAICompatibleParser(**options)
     if name == "auto":
-        from .auto import choose_parser
+        from .auto import CascadeParser
 
-        return choose_parser(**options)[0]
+        return CascadeParser(**options)
     raise ParserError(f"unknown parser {name!r}: choose one of {', '.join(PARSERS)}")

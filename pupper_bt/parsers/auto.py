@@ -1,4 +1,10 @@
-"""The CLI's default parser: Ollama when it answers right now, otherwise the offline rule parser.
+"""The CLI's default parser, ``--parser auto``: a cascade, the offline rule parser first.
+
+:class:`CascadeParser` answers with the rule parser; a reading it verifies (every word known) is
+used at once, in about 0.1 ms, and no model is asked. Only a request the rules cannot verify goes
+to a language model, and only if one answers right now: Ollama, found by :func:`choose_parser`'s
+probe. That model's plan is then *unverified*, so it is confirmed by a person or refused (see
+:mod:`pupper_bt.guard`); with no model the rules' refusal stands, with its explanation.
 
 The probe is one ``GET /api/tags`` on the OLLAMA_URL host with a short connect timeout, so a
 machine with no Ollama falls back in well under a second. A server that answers but lacks the
@@ -14,7 +20,7 @@ from ..errors import ParserError
 from .base import Parser
 from .http_client import HttpJsonClient
 
-__all__ = ["choose_parser", "PROBE_CONNECT_TIMEOUT_S", "PROBE_READ_TIMEOUT_S"]
+__all__ = ["CascadeParser", "choose_parser", "probe_ollama", "PROBE_CONNECT_TIMEOUT_S", "PROBE_READ_TIMEOUT_S"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -39,17 +45,16 @@ def _has_model(names: set[str], model: str) -> bool:
     return model in names or (":" not in model and f"{model}:latest" in names)
 
 
-def choose_parser(
+def probe_ollama(
     *,
     probe_connect_timeout_s: float = PROBE_CONNECT_TIMEOUT_S,
     probe_read_timeout_s: float = PROBE_READ_TIMEOUT_S,
     **options: Any,
-) -> tuple[Parser, str]:
-    """(parser, one line for stderr saying which was chosen and how to change it).
+) -> tuple[Parser | None, str]:
+    """(the Ollama parser if it answers with the model now, else None; one line on what was found).
 
-    ``options`` are :func:`~pupper_bt.parsers.make_parser`'s (``url``, ``model``, ``prompt_path``,
-    ``config``, ...). Bad options (an unreadable prompt file, a malformed URL) raise as they would
-    for ``--parser ollama``: a mistake the user made is reported, not hidden by the fallback.
+    ``options`` are :func:`~pupper_bt.parsers.make_parser`'s. Bad options (an unreadable prompt
+    file, a malformed URL) raise as they would for ``--parser ollama``.
     """
     from . import make_parser
 
@@ -70,19 +75,64 @@ def choose_parser(
         why = None if names is not None else f"HTTP {reply.status}, not an Ollama /api/tags answer"
     except ParserError as exc:
         names, why = None, str(exc).split(": ", 1)[-1].split(";", 1)[0]
-    rules = make_parser("rules", **options)
     if names is None:
         log.info("auto: no Ollama at %s (%s)", tags_url, why)
-        return rules, (
-            f"parser: rules (offline; no Ollama at {ollama.base_url}: {why}); for a language "
-            f"model start `ollama serve` or set OLLAMA_URL; {_OFFLINE}"
-        )
+        return None, (f"no Ollama at {ollama.base_url}: {why}; for a language model start "
+                      "`ollama serve` or set OLLAMA_URL")
     if not _has_model(names, ollama.model):
         log.info("auto: Ollama at %s lacks %s", ollama.base_url, ollama.model)
-        return rules, (
-            f"parser: rules (offline; Ollama at {ollama.base_url} has no model {ollama.model}: "
-            f"run `ollama pull {ollama.model}` or pick one with --model); {_OFFLINE}"
-        )
-    return ollama, (
-        f"parser: ollama ({ollama.model} at {ollama.url}); use --parser rules to run offline"
-    )
+        return None, (f"Ollama at {ollama.base_url} has no model {ollama.model}: run "
+                      f"`ollama pull {ollama.model}` or pick one with --model")
+    return ollama, f"{ollama.model} at {ollama.url}"
+
+
+def choose_parser(**options: Any) -> tuple[Parser, str]:
+    """(parser, one line for stderr saying which was chosen and how to change it): Ollama if
+    :func:`probe_ollama` finds it, else the rule parser. Options as for :func:`probe_ollama`."""
+    from . import make_parser
+
+    ollama, found = probe_ollama(**options)
+    if ollama is None:
+        for key in ("probe_connect_timeout_s", "probe_read_timeout_s"):
+            options.pop(key, None)
+        return make_parser("rules", **options), f"parser: rules (offline; {found}); {_OFFLINE}"
+    return ollama, f"parser: ollama ({found}); use --parser rules to run offline"
+
+
+class CascadeParser:
+    """Rules first; a language model only for what the rules cannot verify (see the module doc).
+
+    Construction checks the options (a bad prompt file or URL is reported at once) but touches no
+    network: the probe runs on the first unverified request, once, and its answer is kept.
+    """
+
+    name = "auto"
+
+    def __init__(
+        self,
+        *,
+        probe_connect_timeout_s: float = PROBE_CONNECT_TIMEOUT_S,
+        probe_read_timeout_s: float = PROBE_READ_TIMEOUT_S,
+        **options: Any,
+    ) -> None:
+        from . import make_parser
+
+        self._options = options
+        self._probe = (probe_connect_timeout_s, probe_read_timeout_s)
+        self.rules = make_parser("rules", **options)
+        make_parser("ollama", **options)  # a user's mistake in the options is reported now
+        self._chosen: tuple[Parser | None, str] | None = None
+
+    def __repr__(self) -> str:
+        return f"CascadeParser(rules={self.rules!r})"
+
+    def respond(self, text: str) -> str:
+        """The rule parser's answer (what a caller that ignores the cascade gets)."""
+        return self.rules.respond(text)
+
+    def model_for_unverified(self) -> tuple[Parser | None, str]:
+        """(the language model to ask, or None; one line saying why), probing once."""
+        if self._chosen is None:
+            self._chosen = probe_ollama(probe_connect_timeout_s=self._probe[0],
+                                        probe_read_timeout_s=self._probe[1], **self._options)
+        return self._chosen
