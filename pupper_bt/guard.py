@@ -110,7 +110,8 @@ class SafetyGuard:
         if reading.verified or self.veto(reading):
             what = "verified reading" if reading.verified else "refused"
             return replace(self._rules_decision(reading),
-                           note=f"parser: rules ({what}; no language model asked)")
+                           note=f"parser: rules ({what}; no language model asked: --parser ollama "
+                           "always asks one)")
         model, why = cascade()
         if model is None:
             return replace(self._rules_decision(reading),

@@ -186,7 +186,10 @@ class Pipeline:
                 turn = replace(turn, status="REFUSED" if turn.plan.refused else "DRY_RUN")
             else:
                 if turn.needs_confirmation:
+                    asked = turn
                     turn = self._confirmed(turn)
+                    if turn.plan is not asked.plan:
+                        root = None  # a tree built for the refused plan must never run
                 if before_run is not None:
                     before_run()
                 report = self.robot.run_tree(root if root is not None else self.tree(turn))

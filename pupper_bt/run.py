@@ -21,6 +21,7 @@ from typing import Any
 from .backends import BACKENDS, make_backend
 from .clock import FakeClock, MonotonicClock
 from .commands import load_config
+from .confirm import TerminalConfirm
 from .errors import InputError, PupperError
 from .history import append_record
 from .karel import KarelPupper
@@ -45,7 +46,11 @@ def build_arg_parser() -> argparse.ArgumentParser:
     source.add_argument("--record", metavar="SECONDS", type=float, help="record from the microphone (3-5 s)")
     source.add_argument("--tree", metavar="FILE.json", type=Path, help="run a tree file, e.g. trees/greeting.json")
     p.add_argument("--parser", choices=PARSERS, default="auto",
-                   help="auto (default): Ollama if reachable at OLLAMA_URL, else the offline rule parser")
+                   help="auto (default): the offline rule parser; only a request it cannot verify "
+                        "goes to Ollama at OLLAMA_URL, if reachable")
+    p.add_argument("--allow-unverified", action="store_true",
+                   help="run a language model's plan for a request the rules could not verify "
+                        "without asking (the safety veto and limits still apply)")
     p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
     p.add_argument("--dry-run", action="store_true", help="compile and show the tree; execute nothing")
     p.add_argument("--render", metavar="PATH", type=Path, help="draw the tree to PATH (.dot; .svg/.png need Graphviz)")
@@ -115,12 +120,6 @@ def _read_text(value: str) -> str | bytes:
 def _choose_parser(args: argparse.Namespace, config, out: _Printer):
     options = {k: getattr(args, k) for k in ("prompt_path", "model", "url", "api_key")}
     options = {k: v for k, v in options.items() if v is not None}
-    if args.parser == "auto":
-        from .parsers.auto import choose_parser
-
-        parser, note = choose_parser(config=config, **options)
-        out.note(note)
-        return parser
     return make_parser(args.parser, config=config, **options)
 
 
@@ -135,9 +134,19 @@ def _show_plan(turn: Turn, out: _Printer) -> None:
             out.field("raw", " | ".join(turn.raw.splitlines()) if turn.raw.strip() else "(empty)")
     if turn.error_kind == "parser":
         out.note(f"error: {turn.error}")
+    record = turn.record()
+    if record.get("corrections"):
+        out.field("corrected", ", ".join(f"{k!r} -> {v!r}" for k, v in record["corrections"].items()))
+    if record.get("model_plan") is not None and record.get("rule_plan") is not None \
+            and record["model_plan"] != record["rule_plan"]:
+        out.field("rules", ", ".join(record["rule_plan"]) or "(nothing)")
+        out.field("model", ", ".join(record["model_plan"]))
     out.field("commands", ", ".join(turn.plan.names))
     if turn.plan.refused:
         out.field("refused", turn.plan.reason)
+    elif turn.needs_confirmation:
+        out.field("unverified", f"the rules could not verify this request "
+                  f"({', '.join(repr(w) for w in record.get('unknown_words') or [])})")
 
 
 def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
@@ -153,6 +162,11 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     backend = make_backend(args.backend, clock=clock, config=config, **options)
     robot = ctx["robot"] = KarelPupper(backend=backend, clock=clock, config=config)
     history = False if args.no_history else args.history
+    # An unverified plan is shown and asked about when a person is at the terminal; otherwise it
+    # is refused unless --allow-unverified.
+    safety: dict[str, Any] = {"allow_unverified": args.allow_unverified}
+    if TerminalConfirm.available() and args.text != "-":
+        safety["confirm"] = TerminalConfirm()
 
     name = "plan"
     if args.tree is not None:
@@ -165,20 +179,23 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
         name = tree.name
     elif args.text is not None:
         pipeline = ctx["pipeline"] = Pipeline(
-            parser=_choose_parser(args, config, out), robot=robot, history=history)
+            parser=_choose_parser(args, config, out), robot=robot, history=history, **safety)
         turn = pipeline.plan_text(_read_text(args.text))
     else:
         from .speech import Transcriber, record_audio  # lazy: faster-whisper is heavy
 
         pipeline = ctx["pipeline"] = Pipeline(
             parser=_choose_parser(args, config, out), robot=robot, history=history,
-            transcriber=Transcriber(model=args.whisper_model, config=config))
+            transcriber=Transcriber(model=args.whisper_model, config=config), **safety)
         path = args.audio
         if args.record is not None:
             out.note(f"recording {args.record:g} s from the microphone ...")
             path = record_audio(args.record)
         turn = pipeline.plan_audio(path)
 
+    note = turn.decision.note if turn.decision is not None else None
+    if note:
+        out.note(note)
     _show_plan(turn, out)
     root = pipeline.tree(turn, name=name)
     if not args.quiet and turn.error_kind != "input":

@@ -60,14 +60,33 @@ def test_ollama_flags_reach_the_server_and_the_plan_runs(llm_server, tmp_path):
     assert body["prompt"] == "Answer TURN_LEFT then SIT.\n\nUser: turn left and sit\nCommands:"
 
 
-def test_auto_says_which_parser_on_stderr(llm_server):
+def test_auto_answers_a_verified_request_with_the_rules_and_never_asks_the_model(llm_server):
     llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
-    llm_server.script("POST", "/api/generate", ollama_generate("WAVE"))
-    result = run_cli("--text", "say hello", "--no-history", env=subprocess_env(OLLAMA_URL=llm_server.url,
-                                                               OLLAMA_MODEL="llama3.2:3b"))
+    llm_server.script("POST", "/api/generate", ollama_generate("MOVE_FORWARD"))
+    result = run_cli("--text", "say hello", "--no-history", "--json",
+                     env=subprocess_env(OLLAMA_URL=llm_server.url, OLLAMA_MODEL="llama3.2:3b"))
     assert result.returncode == 0, result.stderr
-    assert "parser: ollama" in result.stderr
-    assert "[MOCK PUPPER] wave" in result.stdout
+    assert "parser: rules (verified reading" in result.stderr
+    record = json.loads(result.stdout)
+    assert record["stage"] == "rules" and record["events"] == ["wave"]
+    assert llm_server.requests == []
+
+
+def test_auto_sends_only_an_unverified_request_to_the_model_and_never_runs_it_silently(llm_server):
+    llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b"))
+    llm_server.script("POST", "/api/generate", ollama_generate("MOVE_FORWARD"))
+    result = run_cli("--text", "scoot forth a smidge", "--no-history", "--json",
+                     env=subprocess_env(OLLAMA_URL=llm_server.url, OLLAMA_MODEL="llama3.2:3b"))
+    assert result.returncode == 1, result.stderr
+    assert "parser: ollama" in result.stderr and "needs confirmation" in result.stderr
+    record = json.loads(result.stdout)
+    assert record["status"] == "REFUSED" and record["events"] == ["stop"]
+    assert record["stage"] == "ollama" and record["verified"] is False
+    assert record["model_plan"] == ["MOVE_FORWARD"] and record["confirmation"] == "not asked"
+    assert [r.path for r in llm_server.requests] == ["/api/tags", "/api/generate"]
+    allowed = run_cli("--text", "scoot forth a smidge", "--no-history", "--allow-unverified",
+                      env=subprocess_env(OLLAMA_URL=llm_server.url, OLLAMA_MODEL="llama3.2:3b"))
+    assert allowed.returncode == 0 and "[MOCK PUPPER] move forward" in allowed.stdout
 
 
 def test_auto_without_ollama_falls_back_to_rules_and_says_so():

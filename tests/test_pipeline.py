@@ -194,3 +194,11 @@ def test_the_rule_parser_alone_never_moves_for_unknown_words(clock, lines):
     turn = Pipeline(parser=RuleParser(), robot=robot, history=False, allow_unverified=True).say(
         "walk forward like a ninja")
     assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
+
+
+def test_a_tree_built_before_confirmation_never_runs_a_refused_plan(clock, lines):
+    pipeline = _pipeline("MOVE_FORWARD", clock, lines, confirm=lambda turn: False)
+    turn = pipeline.plan_text("scoot forth a smidge")
+    root = pipeline.tree(turn)                      # shown to the person before asking
+    turn = pipeline.execute(turn, root=root)
+    assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
