@@ -69,12 +69,13 @@ Choices made where the policy is silent:
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
 from .normalise import is_plain_word
+from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
                          QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt,
                          normalise, read_events, show, tokenise, window_checks)
@@ -89,9 +90,6 @@ _PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
 _MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 
-_FILLER = frozenset({"pupper", "puppy", "robot", "doggy", "doggo", "buddy", "um", "umm", "uh",
-                     "uhh", "er", "erm", "hmm", "ok", "okay", "well", "oh", "like", "yo", "dude"})
-_POSTURES = frozenset({"SIT", "STAND", "WAVE"})
 _LIGHT_VERBS = frozenset({"go", "goes", "come"})  # "go and sit": "go" only leads into "sit"
 
 
@@ -128,31 +126,6 @@ class RuleResult:
     @property
     def names(self) -> list[str]:
         return [c.value for c in self.commands]
-
-
-@dataclass
-class _Clause:
-    intro: str
-    events: list[Ev] = field(default_factory=list)
-
-
-@dataclass
-class _Reading:
-    """What one clause says: commands with their counts, and what it does to the steps around it."""
-
-    units: list[list] = field(default_factory=list)  # [commands tuple, multiplicity]
-    problems: list[tuple[str, str]] = field(default_factory=list)
-    count: int | None = None      # a clause that is only a count ("twice") applies to a neighbour
-    dangling: Ev | None = None    # a verb left without a direction ("turn")
-    greet: bool = False
-    cancel: bool = False
-    correct: bool = False
-    again: bool = False
-    more: bool = False
-    negated_any: bool = False
-    ends_negated: bool = False
-    verbs: bool = False
-    lone_no: bool = False
 
 
 @dataclass(eq=False)  # identity matters: a correction removes *that* step
@@ -217,9 +190,9 @@ class RuleParser:
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands)
         problems += window_checks(tokens)
-        return self._plan(_sentences(events), problems, _unknown_words(events))
+        return self._plan(sentences(events), problems, _unknown_words(events))
 
-    def _plan(self, sentences: list[tuple[bool, list[_Clause]]],
+    def _plan(self, sentences: list[tuple[bool, list[Clause]]],
               problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
         """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
         steps: list[_Step] = []
@@ -232,11 +205,11 @@ class RuleParser:
                 flags["question"] = True
                 continue
             start, held, neg_carry = len(steps), None, False
-            results = [_read_clause(c) for c in clauses]
+            results = [read_clause(c) for c in clauses]
             for c_idx, (clause, r) in enumerate(zip(clauses, results)):
                 inherit = neg_carry and clause.intro in ("and", "or") and not r.verbs
                 if inherit:
-                    r = _read_clause(clause, negated=True)
+                    r = read_clause(clause, negated=True)
                 neg_carry = r.ends_negated
                 flags["negated"] |= r.negated_any
                 flags["greet"] |= r.greet
@@ -364,141 +337,3 @@ def _preview(text: object) -> str:
 
 def _count(n: int) -> str:
     return f"{n}" if n < V.HUGE else "an unbounded number of"
-
-
-def _sentences(events: list[Ev]) -> list[tuple[bool, list[_Clause]]]:
-    """Split into sentences of clauses; mark the sentences that are questions."""
-    sentences: list[tuple[bool, list[_Clause]]] = []
-    clauses = [_Clause("start")]
-    for ev in events + [Ev(V.BOUND, "sentence", "")]:
-        if ev.kind != V.BOUND:
-            clauses[-1].events.append(ev)
-        elif ev.value in ("sentence", "question"):
-            sentences.append((_is_question(clauses, ev.value == "question"), clauses))
-            clauses = [_Clause("start")]
-        else:
-            clauses.append(_Clause(str(ev.value)))
-    return [(q, [c for c in cs if c.events]) for q, cs in sentences if any(c.events for c in cs)]
-
-
-def _is_question(clauses: list[_Clause], mark: bool) -> bool:
-    for clause in clauses:
-        lead = [e for e in clause.events if e.kind not in (V.SKIP, V.GREET)
-                and not (e.kind == WORD and e.value in _FILLER)]
-        if lead:
-            return lead[0].kind == V.QWORD or (lead[0].kind == V.QAUX and mark)
-    return False
-
-
-def _read_clause(clause: _Clause, *, negated: bool = False) -> _Reading:
-    """One clause's commands (with counts) and flags; its problems are unsupported or ambiguous.
-
-    Verbs wait for the direction that follows; a count binds to the command before it, or to the
-    next one when none came yet; a negation drops the rest of the clause.
-    """
-    r = _Reading()
-    units = r.units
-    neg, pending, pending_count = negated, None, 1
-    step_unit = had_count = motion_verb = False
-    events = clause.events
-    kinds = [e.kind for e in events]
-    r.verbs = any(k in (V.ACT, V.MOVE, V.TURN, V.GREET) for k in kinds)
-    r.lone_no = all(k in (V.NEG, V.SKIP, WORD) for k in kinds) and V.NEG in kinds
-
-    def emit(cmds: tuple[str, ...]) -> None:
-        nonlocal pending_count
-        units.append([cmds, pending_count])
-        pending_count = 1
-
-    def settle_pending() -> None:
-        nonlocal pending
-        if pending is not None and pending.value == "forward":
-            emit(("MOVE_FORWARD",))
-        pending = None
-
-    for k, ev in enumerate(events):
-        if ev.kind == V.NUM and k + 1 < len(events) and events[k + 1].kind == V.MEASURE:
-            continue  # "90 degrees", "2 m": a measure, refused below, not a repetition count
-        if ev.kind == V.CANCEL:
-            r.cancel, neg = True, True
-            continue
-        if ev.kind == V.NEG:
-            neg = True
-            continue
-        if neg:
-            r.negated_any |= ev.kind in (V.ACT, V.MOVE, V.TURN, V.DIR, V.GREET, V.REF, V.STEP)
-            continue
-        if ev.kind == V.ACT:
-            settle_pending()
-            emit(ev.value)  # type: ignore[arg-type]
-        elif ev.kind in (V.MOVE, V.TURN):
-            settle_pending()
-            pending, motion_verb = ev, True
-        elif ev.kind == V.DIR:
-            where, bare_ok = ev.value  # type: ignore[misc]
-            cmds = _direction(pending, where, bare_ok, units, events[k - 1] if k else None)
-            if cmds == "wander":
-                r.problems.append((AMBIGUOUS, f"{show(pending.text + ' ' + ev.text)} has no "
-                                      "direction the robot can follow"))
-                pending = None
-            elif cmds:
-                emit(cmds)
-                pending = None
-        elif ev.kind in (V.NUM, V.STEP):
-            count = 1 if ev.value is None else int(ev.value)  # type: ignore[call-overload]
-            had_count |= ev.kind == V.NUM or ev.value is not None
-            step_unit |= ev.kind == V.STEP
-            r.negated_any |= count == 0  # "wave zero times" asks for nothing
-            if units and pending is None and pending_count == 1 and ev.kind == V.NUM:
-                units[-1][1] = min(units[-1][1] * count, V.HUGE)
-            else:
-                pending_count = min(pending_count * count, V.HUGE)
-        elif ev.kind == V.GREET:
-            r.greet = True
-        elif ev.kind == V.AGAIN:
-            r.again = True
-        elif ev.kind == V.MORE:
-            r.more = True
-        elif ev.kind == V.CORRECT:
-            r.correct = True
-        elif ev.kind == V.UNSUPPORTED:
-            r.problems.append((UNSUPPORTED, f"{show(ev.text)} ({ev.value} the robot cannot do)"))
-        elif ev.kind == V.MEASURE and (ev.value == "strict" or (k and events[k - 1].kind == V.NUM)):
-            r.problems.append((UNSUPPORTED, f"{show(ev.text)}: commands move a fixed step; "
-                                  "say a number of steps or times"))
-        elif ev.kind == WORD and ev.value in V.NAV_PREPS and motion_verb:
-            target = next((e for e in events[k + 1:k + 4]
-                           if not (e.kind == WORD and e.value in V.DETERMINERS)), None)
-            if target is not None and target.kind == WORD and target.value not in V.LIVING \
-                    and target.value not in V.OBSTACLES:
-                r.problems.append((UNSUPPORTED, f"{show(ev.text + ' ' + target.text)} "
-                                      "(navigation the robot cannot do)"))
-    if pending is not None and pending.value != "forward" and not neg:
-        r.dangling = pending
-    settle_pending()
-    if step_unit and not units:  # "take two steps": walking is implied
-        emit(("MOVE_FORWARD",))
-    if not units and had_count and not neg:
-        r.count = pending_count
-    r.ends_negated = neg
-    return r
-
-
-def _direction(pending: Ev | None, where: str, bare_ok: bool, units: list, previous: Ev | None):
-    """Commands for a direction word, given the verb it follows (or none); "" when it adds none."""
-    if pending is not None:
-        if where == "around":
-            return ("TURN_LEFT", "TURN_LEFT") if pending.kind == V.TURN else "wander"
-        if where in ("left", "right"):
-            return (f"TURN_{where.upper()}",)
-        if pending.kind == V.TURN:
-            return ("TURN_LEFT", "TURN_LEFT") if where == "backward" else ""
-        return (f"MOVE_{where.upper()}",)
-    if not bare_ok or where == "around":
-        return ""
-    if where == "backward" and units and previous is not None and previous.kind == V.ACT \
-            and set(units[-1][0]) <= _POSTURES:
-        return ""  # "sit back", "wave back": a particle, not a direction
-    if where in ("left", "right"):
-        return (f"TURN_{where.upper()}",)
-    return (f"MOVE_{where.upper()}",)
