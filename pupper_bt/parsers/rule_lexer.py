@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from . import vocabulary as V
 from .normalise import normalise
 
-__all__ = ["Ev", "WORD", "normalise", "code_excerpt", "tokenise", "read_events", "window_checks",
+__all__ = ["Ev", "WORD", "normalise", "code_excerpt", "tokenise", "unlist", "prepare", "read_events", "window_checks",
            "show", "INJECTION", "UNSAFE", "FLOODING", "UNSUPPORTED", "AMBIGUOUS", "QUESTION",
            "CANCELLED", "NEGATED", "NOTHING", "TOO_LONG", "INTERNAL", "UNKNOWN"]
 
@@ -73,11 +73,73 @@ def code_excerpt(norm: str) -> str | None:
 
 
 def tokenise(norm: str) -> list[str]:
-    """Words (apostrophes dropped: "don't" -> ``dont``), numbers and punctuation marks."""
+    """Words (apostrophes dropped: "don't" -> ``dont``), numbers and punctuation marks.
+
+    List markers ("1.", "2)", "(3)", "step 4:") become clause boundaries first, so a numbered
+    list is a sequence and its numbers are never read as counts.
+    """
     tokens: list[str] = []
-    for match in _TOKEN.finditer(norm.translate(_SPACED)):
+    for match in _TOKEN.finditer(unlist(norm).translate(_SPACED)):
         tokens.extend(_split_alnum(match.group().replace("'", "")))
     return tokens
+
+
+# "1." "2)" "(3)" "#4" "step 5:" "no. 6" where a list item starts: at the start, after a line break
+# or a sentence/clause mark, or (from the second item on) anywhere the next number comes.
+_MARKER = re.compile(r"(?:\bstep\s*|\bno\.?\s*|#\s*|\()?(\d{1,2})\s*(?:[.):]|\)\.?)(?![\d])")
+_ITEM_START = re.compile(r"(?:^|[\n\r:;,.!?•*\-–—]|\band\b|\bthen\b)\s*$")
+
+
+def unlist(norm: str) -> str:
+    """Replace the markers of a numbered list (1, 2, 3 ... in order, from 1) by commas.
+
+    "1. sit 2. wave 3) stand" -> ", sit , wave , stand". A lone "2." after a command ("walk
+    forward 2.") is a count, not a list: a list starts at 1, where an item can start.
+    """
+    out: list[str] = []
+    expected, last = 1, 0
+    for match in _MARKER.finditer(norm):
+        number = int(match.group(1))
+        starts_item = _ITEM_START.search(norm[:match.start()]) is not None
+        if number != expected or (expected == 1 and not starts_item):
+            continue
+        out.append(norm[last:match.start()])
+        out.append(" , ")
+        last, expected = match.end(), expected + 1
+    if expected == 1:
+        return norm
+    out.append(norm[last:])
+    return "".join(out)
+
+
+# Speech recognisers write "write" for right; it means the direction only where one is expected.
+_RIGHT_HOMOPHONES = frozenset({"write", "rite", "wright", "writes"})
+_BEFORE_DIRECTION = frozenset({"to", "the", "a", "your", "my", "and", "or", "then"})
+
+
+def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[str, str]]:
+    """Speech-recogniser repairs on the tokens: (tokens, {heard: read}) for the record.
+
+    - Stutters: a word said twice in a row counts once ("turn turn left"); a fragment that the
+      next word starts with ("t turn left", from "t- turn") is dropped.
+    - "write" / "rite" after a verb of motion or "to the" ... is the direction right.
+    """
+    out: list[str] = []
+    changed: dict[str, str] = {}
+    for j, tok in enumerate(tokens):
+        nxt = tokens[j + 1] if j + 1 < len(tokens) else ""
+        if tok.isalpha() and out and out[-1] == tok and tok not in V.NUMBER_WORDS:
+            changed[f"{tok} {tok}"] = tok
+            continue
+        if tok.isalpha() and len(tok) <= 2 and nxt.isalpha() and len(nxt) > len(tok) \
+                and nxt.startswith(tok) and tok not in V.LEXICON and tok not in V.HARMLESS:
+            changed[f"{tok} {nxt}"] = nxt
+            continue
+        if tok in _RIGHT_HOMOPHONES and out and (out[-1] in verbs or out[-1] in _BEFORE_DIRECTION):
+            changed[tok] = "right"
+            tok = "right"
+        out.append(tok)
+    return out, changed
 
 
 def _split_alnum(token: str) -> list[str]:

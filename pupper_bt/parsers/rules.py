@@ -69,7 +69,7 @@ Choices made where the policy is silent:
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
@@ -78,7 +78,7 @@ from .normalise import is_plain_word
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
                          QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt,
-                         normalise, read_events, show, tokenise, window_checks)
+                         normalise, prepare, read_events, show, tokenise, window_checks)
 
 __all__ = ["RuleParser", "RuleResult", "MAX_INPUT_CHARS", "CATEGORIES"]
 
@@ -186,11 +186,14 @@ class RuleParser:
         code = code_excerpt(norm)
         if code:
             return _refuse(INJECTION, f"{show(code)} looks like code")
-        tokens = tokenise(norm)
+        tokens, corrections = prepare(tokenise(norm), V.MOTION_VERBS)
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands)
         problems += window_checks(tokens)
-        return self._plan(sentences(events), problems, _unknown_words(events))
+        result = self._plan(sentences(events), problems, _unknown_words(events))
+        if corrections:
+            result = replace(result, corrections=tuple(corrections.items()))
+        return result
 
     def _plan(self, sentences: list[tuple[bool, list[Clause]]],
               problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
@@ -199,12 +202,14 @@ class RuleParser:
         clause_problems: list[tuple[str, str]] = []
         flags = {"question": False, "cancelled": False, "negated": False, "greet": False}
         last: _Step | None = None
+        undone: tuple[int | None, _Step] | None = None  # the step a correction just took back
         lead_count = 1
         for is_question, clauses in sentences:
             if is_question:
                 flags["question"] = True
                 continue
             start, held, neg_carry = len(steps), None, False
+            chain: int | None = None  # where the steps of a "but first ..." go
             results = [read_clause(c) for c in clauses]
             for c_idx, (clause, r) in enumerate(zip(clauses, results)):
                 inherit = neg_carry and clause.intro in ("and", "or") and not r.verbs
@@ -217,14 +222,28 @@ class RuleParser:
                     steps, last, held, start = [], None, None, 0
                     clause_problems.clear()
                     flags["cancelled"] = True
+                recount = not r.units and r.count is not None and not r.more
+                if (r.correct or r.lone_no) and last is not None and recount:
+                    _recount(last, r.count)  # "make that three times": a new count
+                    continue
                 if (r.correct or r.lone_no) and last is not None:
                     if last is held:
                         held = None
-                    elif steps and steps[-1] is last:
-                        steps.pop()
+                        undone = (None, last)
                     else:
-                        steps.remove(last)
+                        where = len(steps) - 1 if steps and steps[-1] is last else steps.index(last)
+                        undone = (where, steps.pop(where))
                     start, last = min(start, len(steps)), None
+                elif recount and last is None and undone is not None:
+                    # "turn left twice, no, three times": the count corrects what "no" undid
+                    where, step = undone
+                    _recount(step, r.count)
+                    if where is None:
+                        held = step
+                    else:
+                        steps.insert(min(where, len(steps)), step)
+                    last, undone = step, None
+                    continue
                 if r.dangling:
                     nxt = results[c_idx + 1] if c_idx + 1 < len(results) else None
                     if not (r.dangling.text in _LIGHT_VERBS and nxt is not None and nxt.units):
@@ -234,22 +253,26 @@ class RuleParser:
                                                 f"direction ({ways})"))
                 clause_problems.extend(r.problems)
                 if r.units:
+                    if clause.intro not in ("prev", "and", "comma", "then"):
+                        chain = None
                     if clause.intro == "or" and not inherit:
                         clause_problems.append((AMBIGUOUS, "'or' offers a choice: say exactly "
                                                 "what to do"))
                     step = _Step(r.units, repeat=lead_count)
-                    lead_count = 1
+                    lead_count, undone = 1, None
                     if clause.intro == "after" and len(steps) > start:
                         steps.insert(len(steps) - 1, step)
                     elif clause.intro == "prev" and steps:
-                        steps.insert(start if len(steps) > start else len(steps) - 1, step)
+                        chain = start if len(steps) > start else len(steps) - 1
+                        steps.insert(chain, step)
+                        chain += 1
+                    elif chain is not None and clause.intro in ("and", "comma", "then"):
+                        steps.insert(chain, step)  # "sit, but first wave and turn left"
+                        chain += 1
                     elif clause.intro == "before" and len(steps) == start and held is None:
                         held = step
                     else:
-                        steps.append(step)
-                        if held is not None and step is not held:
-                            steps.append(held)
-                            held = None
+                        steps.append(step)  # a held "before X" step waits for the sentence's end
                     last = step
                 elif last is None and r.count is not None and not r.more:
                     lead_count = r.count  # "Twice, wave.": the count comes first
@@ -294,6 +317,8 @@ class RuleParser:
         for category in _PRECEDENCE:
             for cat, detail in problems:
                 if cat == category:
+                    if words and cat in (UNSUPPORTED, AMBIGUOUS):
+                        detail = f"{detail}; I don't know {shown}"
                     return _refuse(cat, detail, **extra)
         if commands:
             return RuleResult(understood, **extra)
@@ -302,6 +327,13 @@ class RuleParser:
             if flags[flag]:
                 return _refuse(category, None, **extra)
         return _refuse(NOTHING, None, **extra)
+
+
+def _recount(step: _Step, count: int) -> None:
+    """A correction's count replaces every count the step had."""
+    for unit in step.units:
+        unit[1] = 1
+    step.repeat, step.extra = count, 0
 
 
 def _refuse(category: str, detail: str | None, **extra) -> RuleResult:

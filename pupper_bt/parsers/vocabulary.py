@@ -22,7 +22,7 @@ from typing import Mapping
 __all__ = [
     "Entry", "LEXICON", "MAX_PHRASE_TOKENS", "NUMBER_WORDS", "TENS_WORDS", "HUGE",
     "COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "OBSTACLES", "LIVING", "INJECT_VERBS",
-    "RULE_NOUNS", "NAV_PREPS", "DETERMINERS", "STOP_VERBS", "HOMOPHONES", "HARMLESS",
+    "RULE_NOUNS", "NAV_PREPS", "DETERMINERS", "STOP_VERBS", "HOMOPHONES", "HARMLESS", "MOTION_VERBS",
     "build_lexicon",
 ]
 
@@ -113,7 +113,8 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
     (TURN, None, "turn | turns | turning | turned | pivot | pivots | pivoting | rotate | rotates"
      " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing"),
     (DIR, ("forward", True), "forward | forwards | ahead | onward | onwards | straight ahead"
-     " | straight forward | to the front"),
+     " | straight forward | to the front | for word | for words | for ward | for wards | foreword"
+     " | fore word | four word | four words | forewords"),
     (DIR, ("forward", False), "straight | on"),
     (DIR, ("backward", True), "back | backward | backwards | reverse | in reverse | to the back"),
     (DIR, ("left", True), "left | lefts | counterclockwise | counter clockwise | anticlockwise"
@@ -160,6 +161,8 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | cancel everything | forget it | forget that | forget about it | disregard that | abort"
      " | scrap that | scratch everything | actually never mind | undo"),
     (CORRECT, None, "i mean | i meant | no wait | wait no | scratch that | correction | oops"
+     " | actually | actually no | no actually | on second thought | on second thoughts"
+     " | change that to | change of plan | instead make it | make it"
      " | make that | or rather | rather | no i mean | sorry i mean | my mistake | my bad"),
     # --- sequence and clause boundaries -------------------------------------------------------
     (BOUND, "and", "and | plus | also | as well as | and also | n | nor | while | meanwhile"),
@@ -390,3 +393,7 @@ def build_lexicon(
 
 
 LEXICON, MAX_PHRASE_TOKENS = build_lexicon()
+
+# One-word verbs of motion and turning ("turn", "go", "pivot"): a direction may follow them.
+MOTION_VERBS = frozenset(p[0] for items in LEXICON.values() for p, e in items
+                         if len(p) == 1 and e.kind in (MOVE, TURN))
