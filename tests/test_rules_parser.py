@@ -204,6 +204,7 @@ def test_never_raises_on_odd_input(value):
     result = PARSER.parse(value)  # type: ignore[arg-type]
     assert isinstance(result, RuleResult) and result.commands
     assert set(result.names) <= ALLOWED
+    assert result.category != rules.INTERNAL, result.reason   # refused by reading, not by a bug
 
 
 def test_an_object_that_cannot_be_read_is_refused_not_raised():
@@ -274,6 +275,7 @@ def _check_well_formed(parser: RuleParser, text: str) -> RuleResult:
     assert (result.reason is None) == (result.category is None)
     if result.refused:
         assert result.names == ["STOP"] and result.category in CATEGORIES
+        assert result.category != rules.INTERNAL, f"the parser crashed: {result.reason}"
     return result
 
 

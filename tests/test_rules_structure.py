@@ -127,3 +127,10 @@ def test_property_no_non_latin_letter_survives_into_a_verified_plan(words, at, l
     result = PARSER.parse(" ".join(words))
     if result.verified and not result.refused:
         assert normalise(" ".join(words)).isascii()
+
+
+def test_a_vocabulary_line_naming_no_command_fails_at_build_time():
+    from pupper_bt.parsers import vocabulary as V
+
+    with pytest.raises(ValueError, match="TURN_LEFFT"):
+        V.build_lexicon(((V.ACT, ("TURN_LEFFT",), "spin it"),))

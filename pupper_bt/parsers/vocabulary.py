@@ -19,6 +19,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Mapping
 
+from ..commands import Command
+
 __all__ = [
     "Entry", "LEXICON", "MAX_PHRASE_TOKENS", "NUMBER_WORDS", "TENS_WORDS", "HUGE",
     "COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "OBSTACLES", "LIVING", "INJECT_VERBS",
@@ -54,6 +56,9 @@ QAUX = "qaux"            # did / is / do you ...: a question if the sentence end
 SKIP = "skip"            # filler that must be consumed so its words are not read ("right now")
 
 HUGE = 1_000_000  # any count at least this big: more than any max_commands
+# The command names the phrases may produce: checked when the lexicon is built, at import, so a
+# typo here fails loudly instead of refusing at run time as an "internal error".
+COMMAND_NAMES = frozenset(command.value for command in Command)
 
 
 @dataclass(frozen=True)
@@ -377,6 +382,10 @@ def build_lexicon(
     """
     seen: dict[tuple[str, ...], Entry] = {}
     for kind, value, spec in table:
+        if kind == ACT:
+            wrong = [name for name in value if name not in COMMAND_NAMES]  # type: ignore[union-attr]
+            if wrong:
+                raise ValueError(f"vocabulary line {spec[:30]!r}... names {wrong}, not commands")
         for phrase in _phrases(spec):
             tokens = tuple(phrase.split())
             entry = Entry(kind, value)
