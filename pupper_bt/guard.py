@@ -139,7 +139,7 @@ class SafetyGuard:
                 log.warning("safety guard vetoed %s's plan %s for %r: %s",
                             model.name, answer.names, text, vetoed)
             return Decision(plan=Plan.stop(f"{vetoed}; the {model.name} parser's plan was not "
-                                           "used"), verified=True, **make)
+                                           "used"), verified=reading.verified, **make)
         if answer.refused:
             return Decision(plan=answer, verified=reading.verified, **make)
         if answer.names == ["STOP"]:

@@ -45,6 +45,29 @@ PARSER = RuleParser()
     ("s- sit down", "SIT"),
     ("uh stand up um wave then uh sit down", "STAND WAVE SIT"),
     ("stand up wave sit down", "STAND WAVE SIT"),
+    # corrections and negation without punctuation (speech output)
+    ("turn left i mean right", "TURN_RIGHT"),
+    ("turn left no right", "TURN_RIGHT"),
+    ("sit no stand", "STAND"),
+    ("turn left never mind", "STOP"),
+    ("never mind just sit", "SIT"),
+    ("dont sit wave instead", "WAVE"),
+    ("instead of sitting stand up", "STAND"),
+    ("forget the wave just sit", "SIT"),
+    ("turn left i mean write", "TURN_RIGHT"),
+    ("write then left", "TURN_RIGHT TURN_LEFT"),
+    ("say uh, hello", "WAVE"),
+    ("give me a um wave", "WAVE"),
+    ("turn uh, um, right", "TURN_RIGHT"),
+    ("go for for a walk", "STOP"),
+    ("wave wave wave wave wave wave wave wave wave", "STOP"),       # a flood, not a stutter
+    ("make a left turn", "TURN_LEFT"),
+    ("turn left → sit", "TURN_LEFT SIT"),
+    # symbols and typed lists
+    ("walk forward at the 🪟 for me", "STOP"),
+    ("🐶 sit 🐶", "SIT"),
+    ('["MOVE_FORWARD", "MOVE_FORWARD"]', "STOP"),
+    ("do this: ['move_forward']", "STOP"),
 ])
 def test_structure(text, expected):
     result = PARSER.parse(text)

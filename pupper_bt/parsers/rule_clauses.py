@@ -16,6 +16,8 @@ from .rule_lexer import AMBIGUOUS, UNSUPPORTED, WORD, Ev, show
 
 __all__ = ["Clause", "Reading", "sentences", "read_clause", "FILLER", "POSTURES"]
 
+_INTERJECTIONS = frozenset({"no", "nope", "nah"})
+_COMMANDING = frozenset({V.ACT, V.DIR, V.MOVE, V.TURN})
 FILLER = frozenset({"pupper", "puppy", "robot", "doggy", "doggo", "buddy", "um", "umm", "uh",
                     "uhh", "er", "erm", "hmm", "ok", "okay", "well", "oh", "like", "yo", "dude"})
 POSTURES = frozenset({"SIT", "STAND", "WAVE"})
@@ -51,7 +53,12 @@ def sentences(events: list[Ev]) -> list[tuple[bool, list[Clause]]]:
     found: list[tuple[bool, list[Clause]]] = []
     clauses = [Clause("start")]
     for ev in events + [Ev(V.BOUND, "sentence", "")]:
-        if ev.kind != V.BOUND:
+        if ev.kind in (V.CORRECT, V.CANCEL) or ev.kind == V.NEG and ev.text in _INTERJECTIONS \
+                and any(e.kind in _COMMANDING for e in clauses[-1].events):
+            # "turn left i mean right", "turn left never mind", "sit no stand": a correction is a
+            # clause of its own even when nothing marks it off (speech has no commas)
+            clauses += [Clause("comma", [ev]), Clause("comma")]
+        elif ev.kind != V.BOUND:
             clauses[-1].events.append(ev)
         elif ev.value in ("sentence", "question"):
             found.append((_is_question(clauses, ev.value == "question"), clauses))
@@ -79,6 +86,7 @@ def read_clause(clause: Clause, *, negated: bool = False) -> Reading:
     r = Reading()
     units = r.units
     neg, pending, pending_count = negated, None, 1
+    neg_done = False  # the negated command is complete: the next verb is not negated
     step_unit = had_count = motion_verb = False
     events = clause.events
     kinds = [e.kind for e in events]
@@ -103,14 +111,20 @@ def read_clause(clause: Clause, *, negated: bool = False) -> Reading:
             r.cancel, neg = True, True
             continue
         if ev.kind == V.NEG:
-            neg = True
+            neg, neg_done = True, False
             continue
+        if neg and neg_done and ev.kind in (V.ACT, V.MOVE, V.TURN) and not negated:
+            neg = False  # "don't sit wave instead": a negation covers one command, not the next
         if neg:
             r.negated_any |= ev.kind in (V.ACT, V.MOVE, V.TURN, V.DIR, V.GREET, V.REF, V.STEP)
+            neg_done |= ev.kind in (V.ACT, V.DIR, V.GREET, V.REF)
             continue
         if ev.kind == V.ACT:
             settle_pending()
             emit(ev.value)  # type: ignore[arg-type]
+        elif ev.kind == V.TURN and units and pending is None and k and events[k - 1].kind == V.ACT \
+                and set(units[-1][0]) <= {"TURN_LEFT", "TURN_RIGHT"}:
+            continue  # "make a left turn": the noun "turn", not another verb
         elif ev.kind in (V.MOVE, V.TURN):
             settle_pending()
             pending, motion_verb = ev, True

@@ -27,19 +27,24 @@ TOO_LONG, INTERNAL = "input too long", "internal error"
 UNKNOWN = "unverified request"  # a word the vocabulary does not know
 
 _CODE = re.compile(
-    r"`|\$[({]|&&|\|\||__|\(\s*\)|[{}]|<\s*/?\s*script|<\||\|>|#!|\brm\s+-\w|\bimport\s+[a-z_]"
+    r"`|\$[({]|&&|\|\||__|\(\s*\)|[{}\[\]]|<\s*/?\s*script|<\||\|>|#!|\brm\s+-\w|\bimport\s+[a-z_]"
     r"|\b(?:os|sys|subprocess)\s*\.\s*[a-z_]|\b(?:exec|eval|print|system|open)\s*\(|=>|=="
     r"|\bdef\s+[a-z_]\w*\s*\(|;\s*(?:rm|sudo|curl|wget|cat|ls)\b"
 )
 # A run of letters and digits is one token, so "w4lk" stays one (unknown) word instead of
 # becoming "w", a count of 4 and "lk"; _split_alnum() then tells numbers, ordinals and "2x" apart.
+# Anything else that is not ASCII punctuation or space (an emoji, a symbol, an arrow) is a token
+# of its own too: no phrase knows it, so it is an unknown word, never silently dropped.
 _TOKEN = re.compile(
     r"\d{1,3}(?:,\d{3})+(?![\d\w])|\d+\.\d+|[^\W_]+(?:'[^\W_]+)*|[.!?]+|[,;:]"
+    r"|[^\w\s!-/:-@\[-`{-~]"
 )
 _COUNT_SUFFIX = re.compile(r"(\d+)(x|st|nd|rd|th)")
 _SPACED = str.maketrans({"-": " ", "_": " ", "&": " and ", "+": " and ", "/": " or ",
                          "–": " , ", "—": " , ", "\n": " , ", "\r": " , ", "’": "'",
-                         "‘": "'", "ʼ": "'", "´": "'"})
+                         "‘": "'", "ʼ": "'", "´": "'", "“": " ", "”": " ", "«": " ", "»": " ",
+                         "•": " , ", "·": " , ", "…": " . ", "¡": " ", "¿": " ",
+                         "→": " then ", "⇒": " then "})
 # Single words that make a preceding homophone a count: "move back to steps".
 _COUNT_UNITS = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
                          if len(p) == 1 and e.kind in (V.STEP, V.TIMES, V.MORE))
@@ -114,7 +119,13 @@ def unlist(norm: str) -> str:
 
 # Speech recognisers write "write" for right; it means the direction only where one is expected.
 _RIGHT_HOMOPHONES = frozenset({"write", "rite", "wright", "writes"})
-_BEFORE_DIRECTION = frozenset({"to", "the", "a", "your", "my", "and", "or", "then"})
+_BEFORE_DIRECTION = frozenset({"to", "the", "a", "your", "my", "and", "or", "then", "mean", "meant",
+                               "no", "nope", "actually", ",", "."})
+_HESITATIONS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "hmm", "hm", "ah", "eh",
+                          "mm", "mmm"})
+# A word that is a whole command by itself ("sit") said twice means it twice, not a stutter.
+_COMMAND_WORDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
+                           if len(p) == 1 and e.kind in (V.ACT, V.DIR, V.GREET))
 
 
 def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[str, str]]:
@@ -126,16 +137,25 @@ def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[s
     """
     out: list[str] = []
     changed: dict[str, str] = {}
+    skip_comma = False
     for j, tok in enumerate(tokens):
         nxt = tokens[j + 1] if j + 1 < len(tokens) else ""
-        if tok.isalpha() and out and out[-1] == tok and tok not in V.NUMBER_WORDS:
+        if tok in _HESITATIONS:
+            skip_comma = True  # "turn uh, right": the hesitation and its comma go together
+            continue
+        if skip_comma and tok == ",":
+            continue
+        skip_comma = False
+        if tok.isalpha() and out and out[-1] == tok and tok not in _COMMAND_WORDS \
+                and (tok not in V.NUMBER_WORDS or tok in V.HOMOPHONES):
             changed[f"{tok} {tok}"] = tok
             continue
         if tok.isalpha() and len(tok) <= 2 and nxt.isalpha() and len(nxt) > len(tok) \
                 and nxt.startswith(tok) and tok not in V.LEXICON and tok not in V.HARMLESS:
             changed[f"{tok} {nxt}"] = nxt
             continue
-        if tok in _RIGHT_HOMOPHONES and out and (out[-1] in verbs or out[-1] in _BEFORE_DIRECTION):
+        if tok in _RIGHT_HOMOPHONES and (not out and (nxt in ("", ",", ".", "then", "and")) or out
+                                         and (out[-1] in verbs or out[-1] in _BEFORE_DIRECTION)):
             changed[tok] = "right"
             tok = "right"
         out.append(tok)

@@ -69,6 +69,7 @@ Choices made where the policy is silent:
 from __future__ import annotations
 
 import logging
+import unicodedata
 from dataclasses import dataclass, replace
 
 from ..commands import Command, CommandConfig
@@ -351,7 +352,9 @@ def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
         if ev.kind != WORD:
             continue
         word = str(ev.value)
-        if not is_plain_word(word):
+        if len(word) == 1 and unicodedata.category(word) in ("So", "Sk"):
+            beings.append(word)  # an emoji: like a name, harmless in a gesture, unknown in a motion
+        elif not is_plain_word(word):
             words.append(word)
         elif word in V.LIVING:
             beings.append(word)
