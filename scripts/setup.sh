@@ -21,6 +21,8 @@ command -v dot >/dev/null 2>&1 || need_apt+=(graphviz)
 if [ "$level" = all ]; then
   command -v espeak-ng >/dev/null 2>&1 || need_apt+=(espeak-ng)
   command -v sox >/dev/null 2>&1 || need_apt+=(sox)
+  # Real English words for bench/bench_spelling.py's false-correction count.
+  [ -f /usr/share/dict/american-english ] || need_apt+=(wamerican)
   # llama-cpp-python (the llm-local extra) builds from source.
   command -v cmake >/dev/null 2>&1 || need_apt+=(cmake)
   command -v g++ >/dev/null 2>&1 || need_apt+=(build-essential)

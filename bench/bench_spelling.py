@@ -1,0 +1,246 @@
+"""Spelling-correction benchmark: symspellpy against rapidfuzz under the same rules.
+
+    python bench/bench_spelling.py [--sample 3000] [--seed 7]
+
+Both libraries answer the same question (every vocabulary word at the smallest Damerau/OSA distance
+within the limit) for :class:`pupper_bt.parsers.spelling.SpellCorrector`, so their accuracy must
+agree; what differs is speed, start-up cost and what they bring along. Measured on:
+
+- **typos**: every single slip (adjacent swap, dropped letter, doubled letter, neighbouring QWERTY
+  key; tests/spelling_typos.py) of every vocabulary word of 4+ letters, minus those that are
+  vocabulary words themselves;
+  and a seeded sample of two-slip typos of words of 7+ letters. *right* = corrected to the word
+  typed at, *wrong* = corrected to another word, *unknown* = left alone (real word, tie, too far).
+- **real English words** not in the vocabulary, from Debian's wamerican list (independent of the
+  symspellpy dictionary the corrector uses): every correction of one is a false correction.
+- the threshold of "real word" (:data:`COMMON_WORD_MIN_COUNT`), swept, on both measures.
+
+Latency is one ``correct()`` on a token not seen before (no cache), on this machine's monotonic
+clock: a typo (which needs the index) or a real word that is not ours (which stops at the real-word
+check); a vocabulary word is one set look-up. Build is the index over the vocabulary (the English
+word list already read); import is ``python -X importtime`` of the library in a fresh interpreter.
+Prints markdown lines for the README.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import importlib.util
+import random
+import statistics
+import subprocess
+import sys
+from collections import Counter
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this checkout
+
+from pupper_bt.clock import MonotonicClock  # noqa: E402
+from pupper_bt.parsers import spelling as S  # noqa: E402
+from tests.spelling_typos import KINDS, two_slip_cases, typo_cases  # noqa: E402
+
+WAMERICAN = Path("/usr/share/dict/american-english")
+
+
+class RapidFuzzIndex:
+    """:class:`~pupper_bt.parsers.spelling.NearestWords` by rapidfuzz's OSA distance over the
+    vocabulary words of a compatible length (the comparison, not the shipped choice)."""
+
+    def __init__(self, words, *, limit: int = 2):
+        from rapidfuzz import process
+        from rapidfuzz.distance import OSA
+
+        self._extract, self._scorer = process.extract, OSA.distance
+        by_length: dict[int, list[str]] = {}
+        for word in words:
+            by_length.setdefault(len(word), []).append(word)
+        longest = max(by_length, default=0)
+        self._near = {(n, k): [w for m in range(n - k, n + k + 1) for w in by_length.get(m, ())]
+                      for n in range(longest + limit + 1) for k in range(limit + 1)}
+
+    def nearest(self, token: str, limit: int) -> tuple[str, ...]:
+        choices = self._near.get((len(token), limit), ())
+        found = self._extract(token, choices, scorer=self._scorer, score_cutoff=limit, limit=None)
+        if not found:
+            return ()
+        best = min(distance for _, distance, _ in found)
+        return tuple(sorted(word for word, distance, _ in found if distance == best))
+
+
+LIBRARIES = {"symspellpy": S.SymSpellIndex, "rapidfuzz": RapidFuzzIndex}
+
+
+def typo_set(vocab: frozenset[str], sample: int, rng: random.Random) -> list[tuple[str, str, str]]:
+    """(kind, typo, intended word): all single slips, and ``sample`` two-slip typos (7+ letters)."""
+    return typo_cases(vocab) + two_slip_cases(vocab, sample, rng)
+
+
+def real_words(vocab: frozenset[str]) -> list[str]:
+    if not WAMERICAN.exists():
+        return []
+    words = WAMERICAN.read_text(encoding="utf-8").split()
+    return sorted({w for w in words if w.isascii() and w.isalpha() and w.islower()
+                   and len(w) >= S.MIN_CORRECTED_LENGTH and w not in vocab})
+
+
+def tally(decisions, cases) -> dict[str, Counter]:
+    """Outcomes by typo kind (and over all single slips) from one decision per case."""
+    by_kind: dict[str, Counter] = {"all single": Counter()}
+    for got, (kind, _, word) in zip(decisions, cases):
+        outcome = "right" if got == word else "unknown" if got is None else "wrong"
+        by_kind.setdefault(kind, Counter())[outcome] += 1
+        if kind in KINDS:
+            by_kind["all single"][outcome] += 1
+    return by_kind
+
+
+def pct(part: int, whole: int) -> str:
+    return f"{100.0 * part / whole:.1f}%" if whole else "n/a"
+
+
+def latency_us(make, tokens, clock, passes: int = 3) -> list[float]:
+    """µs per ``correct()`` of each token, from the fastest of ``passes`` passes, each on a fresh,
+    warmed corrector: the tokens are distinct, so no call is a cache hit, and the best pass is the
+    cost of the work rather than of whatever else the machine is doing."""
+    best: list[float] = []
+    for _ in range(passes):
+        corrector, samples = make().warm(), []
+        for token in tokens:
+            start = clock.now()
+            corrector.correct(token)
+            samples.append((clock.now() - start) * 1e6)
+        if not best or sum(samples) < sum(best):
+            best = samples
+    return best
+
+
+def import_ms(module: str, runs: int = 3) -> float:
+    """Cumulative import time of ``module`` in a fresh interpreter (``-X importtime``), in ms,
+    the best of ``runs``."""
+    return min(_import_once(module) for _ in range(runs))
+
+
+def _import_once(module: str) -> float:
+    run = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"],
+                         capture_output=True, text=True, check=True)
+    for line in run.stderr.splitlines():
+        parts = [p.strip() for p in line.split("|")]
+        if len(parts) == 3 and parts[2] == module:
+            return int(parts[1]) / 1000.0
+    raise RuntimeError(f"no import time for {module}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--sample", type=int, default=3000, help="two-slip typos to generate")
+    ap.add_argument("--sweep", type=int, default=8000,
+                    help="typos and real words (each) tried at every real-word threshold")
+    ap.add_argument("--seed", type=int, default=7)
+    args = ap.parse_args(argv)
+    clock, rng = MonotonicClock(), random.Random(args.seed)
+    vocab = S.vocabulary_words()
+    cases = typo_set(vocab, args.sample, rng)
+    english = real_words(vocab)
+    start = clock.now()
+    real = S.english_words()
+    load_ms = (clock.now() - start) * 1000.0
+    print(f"vocabulary: {len(vocab)} words, {sum(len(w) >= 4 for w in vocab)} of 4+ letters; "
+          f"typos: {len(cases)}; real English words not ours (wamerican): "
+          f"{len(english) or 'skipped: apt-get install wamerican'}; real words for the corrector "
+          f"(symspellpy dictionary, count >= {S.REAL_WORD_MIN_COUNT:,}): {len(real)}, read in "
+          f"{load_ms:.0f} ms")
+
+    decisions: dict[str, list] = {}
+    print("\n| library | single typos right | wrong | unknown | two slips right | wrong | "
+          "false corrections of real words | µs/typo median | p99 | µs/real word median | "
+          "index build ms | import ms |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for name, make in LIBRARIES.items():
+        if importlib.util.find_spec(name) is None:
+            print(f"| {name} | not installed: pip install -e '.[bench]' |")
+            continue
+        build_ms = float("inf")
+        for _ in range(3):  # the best of three builds (the English word list is already read)
+            start = clock.now()
+            corrector = S.SpellCorrector(vocab, index=make).warm()
+            build_ms = min(build_ms, (clock.now() - start) * 1000.0)
+        typos = list(dict.fromkeys(t for _, t, _ in cases))
+        fresh = functools.partial(S.SpellCorrector, vocab, index=make)
+        times = sorted(latency_us(fresh, rng.sample(typos, min(10000, len(typos))), clock))
+        word_times = latency_us(fresh, rng.sample(english, min(5000, len(english))), clock)
+        decisions[name] = [corrector.correct(t) for _, t, _ in cases]
+        counts = tally(decisions[name], cases)
+        single, two = counts["all single"], counts.get("two slips", Counter())
+        n1, n2 = sum(single.values()), sum(two.values())
+        false = sum(corrector.correct(w) is not None for w in english)
+        print(f"| {name} | {pct(single['right'], n1)} | {pct(single['wrong'], n1)} | "
+              f"{pct(single['unknown'], n1)} | {pct(two['right'], n2)} | {pct(two['wrong'], n2)} "
+              f"| {false} of {len(english)} ({pct(false, len(english))}) | "
+              f"{statistics.median(times):.1f} | {times[int(len(times) * 0.99)]:.1f} | "
+              f"{statistics.median(word_times or [0.0]):.1f} | {build_ms:.1f} | "
+              f"{import_ms(name):.1f} |")
+    if len(decisions) == 2:
+        differ = sum(a != b for a, b in zip(*decisions.values()))
+        print(f"\nthe two libraries decide differently on {differ} of {len(cases)} typos")
+
+    shipped = decisions["symspellpy"]
+    print("\n| typo kind | cases | right | wrong | unknown |")
+    print("|---|---|---|---|---|")
+    for kind, counts in tally(shipped, cases).items():
+        total = sum(counts.values())
+        print(f"| {kind} | {total} | {pct(counts['right'], total)} | "
+              f"{pct(counts['wrong'], total)} | {pct(counts['unknown'], total)} |")
+    why = Counter("real word" if typo in real else "3 letters or fewer" if len(typo) < 4
+                  else "tie or too far" for got, (_, typo, _) in zip(shipped, cases) if got is None)
+    print("left unknown because: " + ", ".join(f"{k} {v}" for k, v in why.most_common()))
+    wrong = [f"{typo}->{got} (meant {word})" for got, (_, typo, word) in zip(shipped, cases)
+             if got is not None and got != word]
+    print("wrong corrections, e.g.: " + ", ".join(rng.sample(wrong, min(8, len(wrong)))))
+
+    strict = S.SpellCorrector(vocab, break_ties=False)
+    single = [c for c in cases if c[0] in KINDS]
+    strict_counts = tally([strict.correct(t) for _, t, _ in single], single)["all single"]
+    shipped_counts = tally(shipped, cases)["all single"]
+    n1 = sum(shipped_counts.values())
+    print(f"\nties (single typos): leaving every tie unknown: right "
+          f"{pct(strict_counts['right'], n1)}, wrong {pct(strict_counts['wrong'], n1)}; breaking "
+          f"ties by typo cost: right {pct(shipped_counts['right'], n1)}, wrong "
+          f"{pct(shipped_counts['wrong'], n1)}")
+
+    typo_sample = rng.sample(single, min(args.sweep, len(single)))
+    word_sample = rng.sample(english, min(args.sweep, len(english)))
+    print(f"\n| real-word threshold (count; sample of {len(typo_sample)} single typos and "
+          f"{len(word_sample)} real words) | real words | typos right | wrong | "
+          "real words falsely corrected |")
+    print("|---|---|---|---|---|")
+    for threshold in (None, 0, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000):
+        words = () if threshold is None else S.english_words(threshold)
+        swept = S.SpellCorrector(vocab, real_words=words)
+        counts = tally([swept.correct(t) for _, t, _ in typo_sample], typo_sample)["all single"]
+        false = sum(swept.correct(w) is not None for w in word_sample)
+        label = "no real-word check" if threshold is None else f"{threshold:,}"
+        print(f"| {label} | {len(words)} | {pct(counts['right'], len(typo_sample))} | "
+              f"{pct(counts['wrong'], len(typo_sample))} | {pct(false, len(word_sample))} |")
+    corrector = S.SpellCorrector(vocab)
+    falsely = [w for w in english if corrector.correct(w) is not None]
+    if falsely:
+        print("real words corrected at the shipped threshold, e.g.: " + ", ".join(
+            f"{w}->{corrector.correct(w)}" for w in rng.sample(falsely, min(10, len(falsely)))))
+
+    ours = sorted(w for w in vocab if len(w) >= 4 and w.isalpha())
+    for label, words in (("a real English word (symspellpy dictionary)", real),
+                         ("one of the 21,000 commonest (count >= 1,000,000)",
+                          S.english_words(1_000_000)),
+                         ("a wamerican word", english)):
+        index = S.SymSpellIndex(set(words) - vocab, limit=1)
+        near = {w: found for w in ours if (found := index.nearest(w, 1))}
+        examples = ", ".join(f"{w}~{found[0]}" for w, found in
+                             list(near.items())[:: max(1, len(near) // 10)][:10])
+        print(f"\nvocabulary words of 4+ letters one edit from {label} that is not ours: "
+              f"{len(near)} of {len(ours)} ({pct(len(near), len(ours))}), e.g. {examples}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,296 @@
+"""Spelling correction of single tokens onto a closed vocabulary (the rule parser's words).
+
+A person typing fast writes "trun left" or "wlak forwrad"; the rule parser knows only its own words,
+so one slip used to turn a whole request into a refusal. :class:`SpellCorrector` maps such a token
+onto the one vocabulary word it most plausibly is, and otherwise leaves it alone (``None``), so the
+caller can treat it as unknown. It is deliberately conservative, because a wrong correction is worse
+than none: "run into the wall" must never become motion because "wall" looked like "walk".
+
+The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
+
+1. A vocabulary word is returned as it is; a ``protected`` word is never corrected.
+2. Only plain ASCII letters are corrected: a token with a digit or a non-Latin letter inside it
+   ("w4lk", "wаlk" with a Cyrillic а) is left alone.
+3. Words of 3 letters or fewer are never corrected (too many words are one edit apart).
+4. A real English word that is not in the vocabulary is never corrected ("hall" is not "halt",
+   "light" is not "right", "bake" is not "back"): a word is real if the English frequency
+   dictionary that ships with symspellpy lists it (82,765 words; see :data:`REAL_WORD_MIN_COUNT`).
+5. Otherwise the nearest vocabulary words by Damerau (optimal string alignment) distance are found
+   with symspellpy, at most 1 edit away for 4-6 letters and 2 for 7 or more; a transposition
+   ("trun") is one edit.
+6. Exactly one nearest word: that is the answer. Several at the same distance: a finer cost that
+   makes the usual typing slips cheaper than arbitrary edits (:func:`typo_cost`) may pick one, if it
+   is strictly cheapest ("trun": "turn" by a swap beats "run" by a stray "t"); a tie that remains
+   leaves the word unknown ("turnd": "turned" or "turns"?). ``break_ties=False`` leaves every tie
+   unknown.
+
+Words correct toward unsafe vocabulary just as toward safe words ("crahs" -> "crash"): the caller
+decides what a word means, and a misspelt harm word must still refuse.
+
+The index is built once, on first use (about 20 ms for the rule parser's ~1100 words, plus about
+40 ms to read the English dictionary, shared by every corrector in the process); importing this
+module imports neither symspellpy nor the dictionary.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import threading
+from collections.abc import Iterable, Mapping
+from importlib import resources
+from typing import Callable, Protocol
+
+__all__ = ["SpellCorrector", "NearestWords", "SymSpellIndex", "typo_cost", "neighbouring_keys",
+           "english_words",
+           "vocabulary_words", "max_distance", "REAL_WORD_MIN_COUNT", "MIN_CORRECTED_LENGTH"]
+
+log = logging.getLogger("pupper_bt")
+
+MIN_CORRECTED_LENGTH = 4  # 3 letters or fewer: "sit", "set", "sat", "sir" are all real
+# A word counts as real English when symspellpy's dictionary (Google Books counts over SCOWL) has
+# it at least this often. 0 keeps all 82,765 words, rare ones too ("froward", "waling"): measured in
+# bench/bench_spelling.py, that leaves 1.2 points more typos unknown than keeping only the 21,000
+# commonest, but falsely corrects a sixth as many real words (1.0% of Debian's word list, not 5.9%).
+REAL_WORD_MIN_COUNT = 0
+_DICTIONARY = "frequency_dictionary_en_82_765.txt"
+_CACHE_LIMIT = 4096  # distinct tokens remembered per corrector; hostile input cannot grow it more
+
+
+def max_distance(length: int) -> int:
+    """How many edits a word of ``length`` letters may be from its correction (0: never)."""
+    if length < MIN_CORRECTED_LENGTH:
+        return 0
+    return 1 if length <= 6 else 2
+
+
+class NearestWords(Protocol):
+    """A search index over a closed vocabulary (the contract :class:`SpellCorrector` uses)."""
+
+    def nearest(self, token: str, limit: int) -> tuple[str, ...]:
+        """Every word at the smallest Damerau (OSA) distance from ``token``, if that is at most
+        ``limit``; empty when no word is that close."""
+        ...
+
+
+class SymSpellIndex:
+    """:class:`NearestWords` by symspellpy's symmetric-delete index (exact OSA distances)."""
+
+    def __init__(self, words: Iterable[str], *, limit: int = 2):
+        from symspellpy import SymSpell  # lazy: only the first correction pays for the import
+
+        self._index = SymSpell(max_dictionary_edit_distance=limit, prefix_length=7)
+        for word in words:
+            self._index.create_dictionary_entry(word, 1)  # equal counts: a tie is a tie
+
+    def nearest(self, token: str, limit: int) -> tuple[str, ...]:
+        from symspellpy import Verbosity
+
+        found = self._index.lookup(token, Verbosity.CLOSEST, max_edit_distance=limit)
+        return tuple(sorted(item.term for item in found))
+
+
+@functools.cache
+def english_words(min_count: int = REAL_WORD_MIN_COUNT) -> frozenset[str]:
+    """Words of 4+ letters that symspellpy's English dictionary has at least ``min_count`` times.
+
+    Read once per process (the file ships inside the symspellpy wheel, 82,765 words).
+    """
+    text = (resources.files("symspellpy") / _DICTIONARY).read_text(encoding="utf-8")
+    words = set()
+    for line in text.splitlines():
+        word, _, count = line.partition(" ")
+        if len(word) >= MIN_CORRECTED_LENGTH and count.isdigit() and int(count) >= min_count:
+            words.add(word)
+    return frozenset(words)
+
+
+def vocabulary_words() -> frozenset[str]:
+    """Every single word the rule parser knows: each word of every phrase in
+    :data:`~pupper_bt.parsers.vocabulary.LEXICON`, the number words and every word set
+    (obstacles, living things, prepositions, injection verbs ...), read from the module's
+    ``__all__`` so a set added there is included without a change here."""
+    from . import vocabulary as V
+
+    words = {word for items in V.LEXICON.values() for phrase, _ in items for word in phrase}
+    for name in V.__all__:
+        value = getattr(V, name)
+        if isinstance(value, (frozenset, set, Mapping)):
+            words.update(item for item in value if isinstance(item, str))
+    return frozenset(words)
+
+
+# -- the finer cost that breaks ties ---------------------------------------------------------------
+_ROWS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
+_KEY_AT = {ch: (row, col) for row, keys in enumerate(_ROWS) for col, ch in enumerate(keys)}
+SLIP = 0.75  # a usual typing slip; any other edit costs 1
+
+
+@functools.cache
+def neighbouring_keys(ch: str) -> frozenset[str]:
+    """The keys that touch ``ch`` on a QWERTY keyboard (empty for anything but a-z). Rows are
+    staggered: row r's key c touches c-1 and c+1 beside it, c and c+1 in the row above, and c-1
+    and c in the row below ("f": d g r t c v)."""
+    if ch not in _KEY_AT:
+        return frozenset()
+    row, col = _KEY_AT[ch]
+    spots = ((row, col - 1), (row, col + 1), (row - 1, col), (row - 1, col + 1),
+             (row + 1, col - 1), (row + 1, col))
+    return frozenset(_ROWS[r][c] for r, c in spots if 0 <= r < 3 and 0 <= c < len(_ROWS[r]))
+
+
+def _neighbours(a: str, b: str) -> bool:
+    return b in neighbouring_keys(a)
+
+
+def typo_cost(typed: str, word: str) -> float:
+    """How far ``typed`` is from ``word`` if the usual slips are cheaper than other edits.
+
+    Optimal-string-alignment distance in which a swap of two adjacent letters, a neighbouring key,
+    a dropped letter and an extra letter that repeats or neighbours the letter beside it cost
+    :data:`SLIP`; any other edit costs 1, and so does any edit but a swap at the first letter
+    (people seldom get the first letter of a word wrong). Used only to choose among vocabulary
+    words at the same edit distance: "trun" is "turn" (a swap, 0.75) rather than "run" (a stray
+    first letter, 1.0).
+    """
+    n, m = len(typed), len(word)
+    d = [[0.0] * (m + 1) for _ in range(n + 1)]
+    for i in range(1, n + 1):
+        d[i][0] = d[i - 1][0] + _extra_cost(typed, i - 1)
+    for j in range(1, m + 1):
+        d[0][j] = d[0][j - 1] + _drop_cost(j - 1)
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            t, w = typed[i - 1], word[j - 1]
+            if t == w:
+                sub = 0.0
+            else:
+                sub = SLIP if j > 1 and _neighbours(t, w) else 1.0
+            best = min(d[i - 1][j - 1] + sub,                     # match or substitution
+                       d[i - 1][j] + _extra_cost(typed, i - 1),   # an extra typed letter
+                       d[i][j - 1] + _drop_cost(j - 1))           # a dropped letter
+            if i > 1 and j > 1 and t == word[j - 2] and typed[i - 2] == w and t != w:
+                best = min(best, d[i - 2][j - 2] + SLIP)          # two adjacent letters swapped
+            d[i][j] = best
+    return d[n][m]
+
+
+def _drop_cost(j: int) -> float:
+    """The cost of the word's letter ``j`` missing from what was typed."""
+    return SLIP if j > 0 else 1.0
+
+
+def _extra_cost(typed: str, i: int) -> float:
+    """The cost of ``typed[i]`` being a stray letter: cheap if it doubles or neighbours the letter
+    typed beside it (a key pressed twice, or a finger catching the next key), unless it is first."""
+    if i == 0:
+        return 1.0
+    ch = typed[i]
+    beside = [typed[k] for k in (i - 1, i + 1) if k < len(typed)]
+    return SLIP if any(b == ch or _neighbours(b, ch) for b in beside) else 1.0
+
+
+class SpellCorrector:
+    """Corrects single tokens onto a closed vocabulary, conservatively (rules in the module doc).
+
+    ``known``: the vocabulary (lower-case words). ``protected``: words never corrected although not
+    in the vocabulary (names, the robot's name). ``real_words``: the real English words never
+    corrected (default: :func:`english_words`, loaded on first use). ``index``: builds the
+    :class:`NearestWords` search over the vocabulary (default :class:`SymSpellIndex`).
+    ``break_ties``: let :func:`typo_cost` choose among words at the same edit distance.
+
+    Construction only stores the word sets; the index is built on the first call (or by
+    :meth:`warm`), once, thread-safely. Results are cached per token.
+
+    >>> corrector = SpellCorrector(["turn", "left", "walk", "run"])
+    >>> corrector.correct_tokens(["trun", "lfet", "and", "wlak"])
+    (['turn', 'left', 'and', 'walk'], {'trun': 'turn', 'lfet': 'left', 'wlak': 'walk'})
+    """
+
+    def __init__(
+        self,
+        known: Iterable[str],
+        *,
+        protected: Iterable[str] = (),
+        real_words: Iterable[str] | None = None,
+        index: Callable[[frozenset[str]], NearestWords] = SymSpellIndex,
+        break_ties: bool = True,
+    ):
+        self.known = frozenset(known)
+        self.protected = frozenset(protected) - self.known
+        self._real = None if real_words is None else frozenset(real_words)
+        self._make_index = index
+        self.break_ties = bool(break_ties)
+        self._index: NearestWords | None = None
+        self._lock = threading.Lock()
+        self._cache: dict[str, str | None] = {}
+
+    def __repr__(self) -> str:
+        return (f"SpellCorrector({len(self.known)} words, {len(self.protected)} protected, "
+                f"break_ties={self.break_ties})")
+
+    def warm(self) -> SpellCorrector:
+        """Build the index and load the English word list now instead of on the first call."""
+        self._ready()
+        return self
+
+    def correct(self, token: str) -> str | None:
+        """The vocabulary word ``token`` is (itself if known), or None: leave it unknown."""
+        if token in self.known:
+            return token
+        try:
+            return self._cache[token]
+        except KeyError:
+            pass
+        result = self._correct(token)
+        if len(self._cache) >= _CACHE_LIMIT:
+            self._cache.clear()
+        self._cache[token] = result
+        return result
+
+    def correct_tokens(self, tokens: Iterable[str]) -> tuple[list[str], dict[str, str]]:
+        """Tokens with every correctable word corrected, and ``{typed: corrected}`` for each change
+        (what the record's ``corrections`` shows). Punctuation, numbers and words left unknown are
+        passed through unchanged."""
+        out: list[str] = []
+        corrections: dict[str, str] = {}
+        for token in tokens:
+            fixed = self.correct(token)
+            if fixed is not None and fixed != token:
+                corrections[token] = fixed
+                out.append(fixed)
+            else:
+                out.append(token)
+        return out, corrections
+
+    # -- internals -----------------------------------------------------------------------------
+    def _ready(self) -> tuple[NearestWords, frozenset[str]]:
+        if self._index is None:
+            with self._lock:
+                if self._real is None:
+                    self._real = english_words()
+                if self._index is None:
+                    self._index = self._make_index(self.known)
+                    log.debug("spelling index built over %d words", len(self.known))
+        return self._index, self._real  # type: ignore[return-value]
+
+    def _correct(self, token: str) -> str | None:
+        if not isinstance(token, str) or token in self.protected:
+            return None
+        if not (token.isascii() and token.isalpha() and token.islower()):
+            return None  # digits inside, another script, or not normalised: never guess
+        limit = max_distance(len(token))
+        if limit == 0:
+            return None
+        index, real = self._ready()
+        if token in real:
+            return None  # a real word we do not know: unknown, never turned into one we do
+        candidates = index.nearest(token, limit)
+        if len(candidates) == 1:
+            return candidates[0]
+        if len(candidates) < 2 or not self.break_ties:
+            return None
+        costs = sorted((typo_cost(token, word), word) for word in candidates)
+        if costs[0][0] < costs[1][0] - 1e-9:
+            return costs[0][1]
+        return None
