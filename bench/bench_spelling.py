@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import argparse
 import functools
+import os
 import importlib.util
 import random
 import statistics
@@ -34,7 +35,8 @@ import sys
 from collections import Counter
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this checkout
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # measure this checkout
 
 from pupper_bt.clock import MonotonicClock  # noqa: E402
 from pupper_bt.parsers import spelling as S  # noqa: E402
@@ -117,13 +119,16 @@ def latency_us(make, tokens, clock, passes: int = 3) -> list[float]:
 
 def import_ms(module: str, runs: int = 3) -> float:
     """Cumulative import time of ``module`` in a fresh interpreter (``-X importtime``), in ms,
-    the best of ``runs``."""
+    the best of ``runs``; its parent package is imported first and not counted."""
     return min(_import_once(module) for _ in range(runs))
 
 
 def _import_once(module: str) -> float:
-    run = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"],
-                         capture_output=True, text=True, check=True)
+    parent = module.rpartition(".")[0]
+    code = f"import {parent}; import {module}" if parent else f"import {module}"
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
+    run = subprocess.run([sys.executable, "-X", "importtime", "-c", code],
+                         capture_output=True, text=True, check=True, env=env)
     for line in run.stderr.splitlines():
         parts = [p.strip() for p in line.split("|")]
         if len(parts) == 3 and parts[2] == module:
@@ -145,11 +150,13 @@ def main(argv: list[str] | None = None) -> int:
     start = clock.now()
     real = S.english_words()
     load_ms = (clock.now() - start) * 1000.0
+    module_ms = import_ms("pupper_bt.parsers.spelling")
     print(f"vocabulary: {len(vocab)} words, {sum(len(w) >= 4 for w in vocab)} of 4+ letters; "
           f"typos: {len(cases)}; real English words not ours (wamerican): "
           f"{len(english) or 'skipped: apt-get install wamerican'}; real words for the corrector "
-          f"(symspellpy dictionary, count >= {S.REAL_WORD_MIN_COUNT:,}): {len(real)}, read in "
-          f"{load_ms:.0f} ms")
+          f"(symspellpy dictionary, count >= {S.REAL_WORD_MIN_COUNT:,}): {len(real)}, read once "
+          f"per process on first use in {load_ms:.0f} ms; importing pupper_bt.parsers.spelling "
+          f"takes {module_ms:.1f} ms (it imports neither library)")
 
     decisions: dict[str, list] = {}
     print("\n| library | single typos right | wrong | unknown | two slips right | wrong | "
@@ -191,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
         total = sum(counts.values())
         print(f"| {kind} | {total} | {pct(counts['right'], total)} | "
               f"{pct(counts['wrong'], total)} | {pct(counts['unknown'], total)} |")
-    why = Counter("real word" if typo in real else "3 letters or fewer" if len(typo) < 4
+    why = Counter("3 letters or fewer" if len(typo) < 4 else "real word" if typo in real
                   else "tie or too far" for got, (_, typo, _) in zip(shipped, cases) if got is None)
     print("left unknown because: " + ", ".join(f"{k} {v}" for k, v in why.most_common()))
     wrong = [f"{typo}->{got} (meant {word})" for got, (_, typo, word) in zip(shipped, cases)

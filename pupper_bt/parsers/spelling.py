@@ -27,9 +27,9 @@ The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
 Words correct toward unsafe vocabulary just as toward safe words ("crahs" -> "crash"): the caller
 decides what a word means, and a misspelt harm word must still refuse.
 
-The index is built once, on first use (about 20 ms for the rule parser's ~1100 words, plus about
-40 ms to read the English dictionary, shared by every corrector in the process); importing this
-module imports neither symspellpy nor the dictionary.
+The index is built once, on first use (tens of milliseconds for the rule parser's ~1050 words,
+plus reading the English dictionary once per process; bench/bench_spelling.py has the figures);
+importing this module imports neither symspellpy nor the dictionary.
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ import functools
 import logging
 import threading
 from collections.abc import Iterable, Mapping
-from importlib import resources
 from typing import Callable, Protocol
 
 __all__ = ["SpellCorrector", "NearestWords", "SymSpellIndex", "typo_cost", "neighbouring_keys",
@@ -92,17 +91,18 @@ class SymSpellIndex:
 
 @functools.cache
 def english_words(min_count: int = REAL_WORD_MIN_COUNT) -> frozenset[str]:
-    """Words of 4+ letters that symspellpy's English dictionary has at least ``min_count`` times.
+    """The words that symspellpy's English dictionary has at least ``min_count`` times.
 
-    Read once per process (the file ships inside the symspellpy wheel, 82,765 words).
+    Read once per process (the file ships inside the symspellpy wheel: 82,765 words).
     """
+    from importlib import resources
+
     text = (resources.files("symspellpy") / _DICTIONARY).read_text(encoding="utf-8")
-    words = set()
-    for line in text.splitlines():
-        word, _, count = line.partition(" ")
-        if len(word) >= MIN_CORRECTED_LENGTH and count.isdigit() and int(count) >= min_count:
-            words.add(word)
-    return frozenset(words)
+    fields = text.split()  # "word count" lines: words and counts alternate
+    if min_count <= 0:
+        return frozenset(fields[0::2])
+    return frozenset(word for word, count in zip(fields[0::2], fields[1::2])
+                     if count.isdigit() and int(count) >= min_count)
 
 
 def vocabulary_words() -> frozenset[str]:
