@@ -10,7 +10,9 @@ agree; what differs is speed, start-up cost and what they bring along. Measured 
   key; tests/spelling_typos.py) of every vocabulary word of 4+ letters, minus those that are
   vocabulary words themselves;
   and a seeded sample of two-slip typos of words of 7+ letters. *right* = corrected to the word
-  typed at, *wrong* = corrected to another word, *unknown* = left alone (real word, tie, too far).
+  typed at or one that means the same to the parser (``vocabulary_meanings``: "waved" for
+  "waves"), *wrong* = corrected to a word that means something else, *unknown* = left alone
+  (real word, tie, too far).
 - **real English words** not in the vocabulary, from Debian's wamerican list (independent of the
   symspellpy dictionary the corrector uses): every correction of one is a false correction.
 - the threshold of "real word" (:data:`COMMON_WORD_MIN_COUNT`), swept, on both measures.
@@ -86,11 +88,19 @@ def real_words(vocab: frozenset[str]) -> list[str]:
                    and len(w) >= S.MIN_CORRECTED_LENGTH and w not in vocab})
 
 
+MEANINGS = S.vocabulary_meanings()
+
+
+def same(got: str, word: str) -> bool:
+    """The word meant, or one that means the same to the parser ("waved" for "waves")."""
+    return got == word or (got in MEANINGS and MEANINGS[got] == MEANINGS.get(word))
+
+
 def tally(decisions, cases) -> dict[str, Counter]:
     """Outcomes by typo kind (and over all single slips) from one decision per case."""
     by_kind: dict[str, Counter] = {"all single": Counter()}
     for got, (kind, _, word) in zip(decisions, cases):
-        outcome = "right" if got == word else "unknown" if got is None else "wrong"
+        outcome = "unknown" if got is None else "right" if same(got, word) else "wrong"
         by_kind.setdefault(kind, Counter())[outcome] += 1
         if kind in KINDS:
             by_kind["all single"][outcome] += 1
@@ -144,7 +154,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=7)
     args = ap.parse_args(argv)
     clock, rng = MonotonicClock(), random.Random(args.seed)
-    vocab = S.vocabulary_words()
+    vocab, sensitive = S.vocabulary_words(), S.vocabulary_sensitive()
+    shipped_corrector = functools.partial(S.SpellCorrector, vocab, meaning=S.vocabulary_meanings(),
+                                          sensitive=sensitive)  # as vocabulary_corrector()
     cases = typo_set(vocab, args.sample, rng)
     english = real_words(vocab)
     start = clock.now()
@@ -170,10 +182,10 @@ def main(argv: list[str] | None = None) -> int:
         build_ms = float("inf")
         for _ in range(3):  # the best of three builds (the English word list is already read)
             start = clock.now()
-            corrector = S.SpellCorrector(vocab, index=make).warm()
+            corrector = shipped_corrector(index=make).warm()
             build_ms = min(build_ms, (clock.now() - start) * 1000.0)
         typos = list(dict.fromkeys(t for _, t, _ in cases))
-        fresh = functools.partial(S.SpellCorrector, vocab, index=make)
+        fresh = functools.partial(shipped_corrector, index=make)
         times = sorted(latency_us(fresh, rng.sample(typos, min(10000, len(typos))), clock))
         word_times = latency_us(fresh, rng.sample(english, min(5000, len(english))), clock)
         decisions[name] = [corrector.correct(t) for _, t, _ in cases]
@@ -202,18 +214,22 @@ def main(argv: list[str] | None = None) -> int:
                   else "tie or too far" for got, (_, typo, _) in zip(shipped, cases) if got is None)
     print("left unknown because: " + ", ".join(f"{k} {v}" for k, v in why.most_common()))
     wrong = [f"{typo}->{got} (meant {word})" for got, (_, typo, word) in zip(shipped, cases)
-             if got is not None and got != word]
+             if got is not None and not same(got, word)]
     print("wrong corrections, e.g.: " + ", ".join(rng.sample(wrong, min(8, len(wrong)))))
 
-    strict = S.SpellCorrector(vocab, break_ties=False)
     single = [c for c in cases if c[0] in KINDS]
-    strict_counts = tally([strict.correct(t) for _, t, _ in single], single)["all single"]
-    shipped_counts = tally(shipped, cases)["all single"]
-    n1 = sum(shipped_counts.values())
-    print(f"\nties (single typos): leaving every tie unknown: right "
-          f"{pct(strict_counts['right'], n1)}, wrong {pct(strict_counts['wrong'], n1)}; breaking "
-          f"ties by typo cost: right {pct(shipped_counts['right'], n1)}, wrong "
-          f"{pct(shipped_counts['wrong'], n1)}")
+    print("\n| ties (single typos) | right | wrong | wrong toward a safe word from a sensitive one |")
+    print("|---|---|---|---|")
+    for label, variant in (("every tie left unknown", S.SpellCorrector(vocab, break_ties=False)),
+                           ("typo cost only", S.SpellCorrector(vocab)),
+                           ("typo cost, same meaning, sensitive margin (shipped)",
+                            shipped_corrector())):
+        got = [variant.correct(t) for _, t, _ in single]
+        counts = tally(got, single)["all single"]
+        unsafe = sum(g is not None and not same(g, w) and w in sensitive and g not in sensitive
+                     for g, (_, _, w) in zip(got, single))
+        print(f"| {label} | {pct(counts['right'], len(single))} | "
+              f"{pct(counts['wrong'], len(single))} | {unsafe} |")
 
     typo_sample = rng.sample(single, min(args.sweep, len(single)))
     word_sample = rng.sample(english, min(args.sweep, len(english)))
@@ -223,13 +239,13 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|")
     for threshold in (None, 0, 100_000, 300_000, 1_000_000, 3_000_000, 10_000_000):
         words = () if threshold is None else S.english_words(threshold)
-        swept = S.SpellCorrector(vocab, real_words=words)
+        swept = shipped_corrector(real_words=words)
         counts = tally([swept.correct(t) for _, t, _ in typo_sample], typo_sample)["all single"]
         false = sum(swept.correct(w) is not None for w in word_sample)
         label = "no real-word check" if threshold is None else f"{threshold:,}"
         print(f"| {label} | {len(words)} | {pct(counts['right'], len(typo_sample))} | "
               f"{pct(counts['wrong'], len(typo_sample))} | {pct(false, len(word_sample))} |")
-    corrector = S.SpellCorrector(vocab)
+    corrector = shipped_corrector()
     falsely = [w for w in english if corrector.correct(w) is not None]
     if falsely:
         print("real words corrected at the shipped threshold, e.g.: " + ", ".join(

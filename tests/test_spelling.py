@@ -22,13 +22,17 @@ from tests.conftest import subprocess_env
 from tests.spelling_typos import KINDS, single_typos, typo_cases
 
 VOCAB = S.vocabulary_words()
-UNSAFE_WORDS = frozenset(phrase[0] for items in V.LEXICON.values() for phrase, entry in items
-                         if len(phrase) == 1 and entry.kind in (V.UNSAFE, V.INJECT))
+MEANINGS = S.vocabulary_meanings()
+
+
+def same(got: str, word: str) -> bool:
+    """The word meant, or one that means the same to the parser ("waved" for "waves")."""
+    return got == word or (got in MEANINGS and MEANINGS[got] == MEANINGS.get(word))
 
 
 @pytest.fixture(scope="module")
 def corrector() -> S.SpellCorrector:
-    return S.SpellCorrector(VOCAB)
+    return S.vocabulary_corrector()  # what the rule parser uses
 
 
 @pytest.fixture(scope="module")
@@ -36,7 +40,7 @@ def outcomes(corrector) -> dict[str, Counter]:
     by_kind: dict[str, Counter] = {kind: Counter() for kind in KINDS}
     for kind, typo, word in typo_cases(VOCAB):
         got = corrector.correct(typo)
-        by_kind[kind]["right" if got == word else "unknown" if got is None else "wrong"] += 1
+        by_kind[kind]["unknown" if got is None else "right" if same(got, word) else "wrong"] += 1
     return by_kind
 
 
@@ -50,9 +54,25 @@ def test_vocabulary_words_cover_phrases_numbers_and_word_sets():
     assert all(" " not in word and word == word.lower() for word in VOCAB)
 
 
+def test_meanings_merge_inflections_but_not_different_commands():
+    assert MEANINGS["wave"] == MEANINGS["waved"] == MEANINGS["waves"]
+    assert MEANINGS["forward"] == MEANINGS["forwards"]
+    assert MEANINGS["wall"] == MEANINGS["walls"]  # both obstacles
+    assert MEANINGS["walk"] != MEANINGS["wall"] and MEANINGS["turn"] != MEANINGS["run"]
+    assert "tight" not in MEANINGS  # only inside "sit tight": never merged with anything
+
+
+def test_sensitive_words_are_what_refusals_and_stops_hang_on():
+    sensitive = S.vocabulary_sensitive()
+    assert {"into", "toward", "cat", "wall", "kick", "run", "dont", "never", "stop", "ignore",
+            "instructions", "backflip", "forever"} <= sensitive
+    assert not {"you", "have", "the", "turn", "walk", "left", "wave"} & sensitive
+    assert sensitive <= VOCAB
+
+
 # -- generated typos of the real vocabulary ------------------------------------------------------
-@pytest.mark.parametrize("kind, floor", [("swap", 0.94), ("double", 0.97), ("key", 0.89),
-                                         ("drop", 0.66)])
+@pytest.mark.parametrize("kind, floor", [("swap", 0.96), ("double", 0.98), ("key", 0.92),
+                                         ("drop", 0.70)])
 def test_generated_typos_are_corrected_to_the_word_meant(outcomes, kind, floor):
     tally = outcomes[kind]
     total = sum(tally.values())
@@ -65,7 +85,8 @@ def test_generated_typos_are_corrected_to_the_word_meant(outcomes, kind, floor):
     ("trun", "turn"), ("tunr", "turn"), ("tirn", "turn"), ("turnn", "turn"), ("wlak", "walk"),
     ("lfet", "left"), ("rigth", "right"), ("rihgt", "right"), ("forwrad", "forward"),
     ("backwrds", "backwards"), ("stnad", "stand"), ("sttand", "stand"), ("sitt", "sit"),
-    ("wavve", "wave"), ("wavr", "wave"), ("twelev", "twelve"), ("baxk", "back"),
+    ("wavve", "wave"), ("wavr", "wave"), ("twelev", "twelve"), ("baxk", "back"), ("qave", "wave"),
+    ("forwrds", "forwards"),
 ])
 def test_everyday_typos(corrector, typo, word):
     assert corrector.correct(typo) == word
@@ -79,21 +100,23 @@ def test_typos_correct_toward_unsafe_and_injection_words_too(corrector, typo, wo
     assert corrector.correct(typo) == word
 
 
-def test_slips_of_unsafe_words_are_read_as_unsafe_words(corrector):
-    """A misspelt harm word may stay unknown (the caller refuses unknown words) but must almost
-    never read as a harmless word: only where the slip is as close to a safe word ("doof": roof or
-    door?) and the safe word wins on typo cost."""
-    total, unsafe, turned_safe = 0, 0, []
-    for word in sorted(w for w in UNSAFE_WORDS if len(w) >= 4 and w.isalpha()):
+def test_a_slip_of_a_sensitive_word_never_reads_as_a_harmless_word(corrector):
+    """A misspelt harm word may stay unknown (the caller refuses unknown words) but never reads as
+    a word a refusal does not hang on. For one slip this holds by construction: the word meant is
+    among the nearest at a slip's cost (at most FIRST_SLIP), and no other word can undercut that
+    by SENSITIVE_MARGIN."""
+    sensitive = corrector.sensitive
+    total, kept, turned_safe = 0, 0, []
+    for word in sorted(w for w in sensitive if len(w) >= 4 and w.isalpha()):
         for typo in set().union(*single_typos(word).values()) - VOCAB:
             got = corrector.correct(typo)
             total += 1
-            unsafe += got in UNSAFE_WORDS
-            if got is not None and got not in UNSAFE_WORDS:
+            kept += got is not None and same(got, word)
+            if got is not None and got not in sensitive:
                 turned_safe.append(f"{typo}->{got} (from {word})")
-    assert total > 5000
-    assert unsafe / total >= 0.9
-    assert len(turned_safe) <= 0.002 * total, turned_safe  # measured: 9 of 8907
+    assert total > 10000
+    assert kept / total >= 0.85
+    assert turned_safe == []
 
 
 # -- ties ----------------------------------------------------------------------------------------
@@ -104,9 +127,28 @@ def test_a_tie_at_the_same_distance_and_the_same_typo_cost_stays_unknown():
     assert S.SpellCorrector(["bark"], real_words=()).correct("baxk") == "bark"
 
 
-@pytest.mark.parametrize("typo", ["turnd", "ture", "waling"])
+@pytest.mark.parametrize("typo", ["gack", "ture", "stps", "thre"])
 def test_real_vocabulary_ties_stay_unknown(corrector, typo):
-    assert corrector.correct(typo) is None  # turned/turns, sure/turn; "waling" is a real word
+    assert corrector.correct(typo) is None  # back/hack, sure/turn, steps/stops, there/three
+
+
+def test_a_tie_between_words_that_mean_the_same_takes_the_shortest(corrector):
+    assert corrector.correct("wavee") == "wave"     # wave, waved, waves: all WAVE
+    assert corrector.correct("turnd") == "turns"    # turned or turns: both a turning verb
+    plain = S.SpellCorrector(VOCAB)                 # without meanings these stay unknown
+    assert plain.correct("wavee") is None and plain.correct("turnd") is None
+
+
+def test_a_tie_is_not_broken_away_from_a_sensitive_word_on_a_small_difference(corrector):
+    # "forward" costs 0.9 (t for f at the first letter), "toward" 1.0 (a stray r): too close
+    # to bet "walk torward the cat" is not a collision.
+    assert corrector.correct("torward") is None
+    assert S.SpellCorrector(VOCAB).correct("torward") == "forward"
+    assert corrector.correct("trun") == "turn"  # a swap against a stray first letter: clear
+    assert S.SpellCorrector(["turn", "run"], sensitive=["run"], real_words=()).correct("trun") \
+        == "turn"
+    assert S.SpellCorrector(["bark", "park"], sensitive=["bark"], real_words=()).correct("oark") \
+        is None  # park 0.9 (o touches p) against bark 1.0
 
 
 def test_without_tie_breaking_every_tie_stays_unknown():
@@ -121,7 +163,8 @@ def test_typo_cost_makes_the_usual_slips_cheaper():
     assert S.typo_cost("sitt", "sit") < S.typo_cost("sitt", "sits")  # a doubled key
     assert S.typo_cost("wsve", "wave") < S.typo_cost("wxve", "wave")  # s touches a, x does not
     assert S.typo_cost("walk", "walk") == 0
-    assert S.typo_cost("xalk", "walk") == 1.0  # the first letter is seldom the slip
+    assert S.typo_cost("xalk", "walk") == 1.0  # x is nowhere near w
+    assert S.typo_cost("qalk", "walk") == S.FIRST_SLIP > S.typo_cost("wslk", "walk")
     assert S.neighbouring_keys("f") == frozenset("rtdgcv")
     assert S.neighbouring_keys("1") == frozenset()
 

@@ -20,9 +20,11 @@ The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
    ("trun") is one edit.
 6. Exactly one nearest word: that is the answer. Several at the same distance: a finer cost that
    makes the usual typing slips cheaper than arbitrary edits (:func:`typo_cost`) may pick one, if it
-   is strictly cheapest ("trun": "turn" by a swap beats "run" by a stray "t"); a tie that remains
-   leaves the word unknown ("turnd": "turned" or "turns"?). ``break_ties=False`` leaves every tie
-   unknown.
+   is strictly cheapest ("trun": "turn" by a swap beats "run" by a stray "t"); if several stay
+   cheapest but all mean the same (``meaning``: "wavee" is wave, waved or waves, all WAVE), the
+   shortest is taken; any other tie leaves the word unknown ("gack": "back" or "hack"?), and so
+   does a narrow win over a word a refusal hangs on (``sensitive``: "torward" may be "toward").
+   ``break_ties=False`` leaves every tie unknown.
 
 Words correct toward unsafe vocabulary just as toward safe words ("crahs" -> "crash"): the caller
 decides what a word means, and a misspelt harm word must still refuse.
@@ -38,11 +40,13 @@ import functools
 import logging
 import threading
 from collections.abc import Iterable, Mapping
-from typing import Callable, Protocol
+from typing import Callable, Hashable, Protocol
 
 __all__ = ["SpellCorrector", "NearestWords", "SymSpellIndex", "typo_cost", "neighbouring_keys",
            "english_words",
-           "vocabulary_words", "max_distance", "REAL_WORD_MIN_COUNT", "MIN_CORRECTED_LENGTH"]
+           "vocabulary_words", "vocabulary_meanings", "vocabulary_sensitive", "vocabulary_corrector",
+           "max_distance", "REAL_WORD_MIN_COUNT", "SENSITIVE_MARGIN", "SLIP", "FIRST_SLIP",
+           "MIN_CORRECTED_LENGTH"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -120,10 +124,71 @@ def vocabulary_words() -> frozenset[str]:
     return frozenset(words)
 
 
+def vocabulary_meanings() -> dict[str, Hashable]:
+    """What each vocabulary word means on its own, for breaking ties between words that mean the
+    same ("wavee": wave, waved or waves are all WAVE). A word's meaning is the set of its
+    single-word phrase entries (kind and value) and the word sets it belongs to; a word that only
+    appears inside longer phrases ("tight" in "sit tight") has none and is never merged."""
+    from . import vocabulary as V
+
+    meanings: dict[str, set] = {}
+    for items in V.LEXICON.values():
+        for phrase, entry in items:
+            if len(phrase) == 1:
+                meanings.setdefault(phrase[0], set()).add((entry.kind, entry.value))
+    for name in V.__all__:
+        value = getattr(V, name)
+        if name == "LEXICON":
+            continue
+        if isinstance(value, Mapping):
+            for word, meant in value.items():
+                meanings.setdefault(word, set()).add((name, meant))
+        elif isinstance(value, (frozenset, set)):
+            for word in value:
+                meanings.setdefault(word, set()).add((name,))
+    return {word: frozenset(meant) for word, meant in meanings.items()}
+
+
+# Window-check word sets of vocabulary.py: a word in one of them can make a request unsafe.
+_SENSITIVE_SETS = ("COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "NAV_PREPS", "OBSTACLES",
+                   "LIVING", "INJECT_VERBS", "RULE_NOUNS", "STOP_VERBS")
+
+
+def vocabulary_sensitive() -> frozenset[str]:
+    """The vocabulary words a refusal or a stop hangs on: single-word unsafe, injection, flooding,
+    unsupported, negation, cancel, correction and STOP phrases; the words of longer such phrases
+    that appear in no other phrase ("into" of "crash into", not "you" of "you dont have to"); and
+    the words of the window checks (prepositions, obstacles, living things, injection verbs and
+    nouns). A tie is never broken away from one of them on a small difference."""
+    from . import vocabulary as V
+
+    kinds = {V.UNSAFE, V.INJECT, V.UNBOUNDED, V.VAGUE, V.UNSUPPORTED, V.NEG, V.CANCEL, V.CORRECT}
+    phrases = [(phrase, entry.kind in kinds or (entry.kind == V.ACT and entry.value == ("STOP",)))
+               for items in V.LEXICON.values() for phrase, entry in items]
+    elsewhere = {word for phrase, sensitive in phrases if not sensitive for word in phrase}
+    words = {word for phrase, sensitive in phrases if sensitive for word in phrase
+             if len(phrase) == 1 or word not in elsewhere}
+    for name in _SENSITIVE_SETS:
+        words.update(getattr(V, name))
+    return frozenset(words)
+
+
+def vocabulary_corrector(*, extra: Iterable[str] = (), protected: Iterable[str] = ()) -> SpellCorrector:
+    """The corrector for the rule parser: its vocabulary (plus ``extra`` known words, such as the
+    filler it ignores), with meanings for ties and its sensitive words. Cheap: the index is built
+    on the first correction."""
+    return SpellCorrector(vocabulary_words() | frozenset(extra), protected=protected,
+                          meaning=vocabulary_meanings(), sensitive=vocabulary_sensitive())
+
+
 # -- the finer cost that breaks ties ---------------------------------------------------------------
 _ROWS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
 _KEY_AT = {ch: (row, col) for row, keys in enumerate(_ROWS) for col, ch in enumerate(keys)}
-SLIP = 0.75  # a usual typing slip; any other edit costs 1
+SLIP = 0.75  # one of the four usual typing slips; any other edit costs 1
+FIRST_SLIP = 0.9  # the same slip at the first letter, where people seldom slip
+# How much cheaper a word must be to win a tie against a sensitive word: a slip against an
+# arbitrary edit ("trun": turn 0.75, run 1.0), not a first-letter slip against a stray letter.
+SENSITIVE_MARGIN = 1.0 - SLIP
 
 
 @functools.cache
@@ -144,14 +209,15 @@ def _neighbours(a: str, b: str) -> bool:
 
 
 def typo_cost(typed: str, word: str) -> float:
-    """How far ``typed`` is from ``word`` if the usual slips are cheaper than other edits.
+    """How far ``typed`` is from ``word`` if the usual typing slips are cheaper than other edits.
 
-    Optimal-string-alignment distance in which a swap of two adjacent letters, a neighbouring key,
-    a dropped letter and an extra letter that repeats or neighbours the letter beside it cost
-    :data:`SLIP`; any other edit costs 1, and so does any edit but a swap at the first letter
-    (people seldom get the first letter of a word wrong). Used only to choose among vocabulary
-    words at the same edit distance: "trun" is "turn" (a swap, 0.75) rather than "run" (a stray
-    first letter, 1.0).
+    Optimal-string-alignment distance in which the four slips of a fast typist cost :data:`SLIP`:
+    two adjacent letters swapped, a letter dropped, a letter doubled, a neighbouring key struck
+    instead. Any other edit costs 1. A dropped or mistyped first letter costs :data:`FIRST_SLIP`
+    (people seldom get the first letter of a word wrong) and a stray one 1. Used only to choose
+    among vocabulary words at the same edit distance: "trun" is "turn" (a swap, 0.75) rather than
+    "run" (a stray first letter, 1.0); "sitt" is "sit" (a doubled key) rather than "sits" (t is
+    nowhere near s); "qave" is "wave" (q touches w, 0.9) rather than "have" (1.0).
     """
     n, m = len(typed), len(word)
     d = [[0.0] * (m + 1) for _ in range(n + 1)]
@@ -165,7 +231,7 @@ def typo_cost(typed: str, word: str) -> float:
             if t == w:
                 sub = 0.0
             else:
-                sub = SLIP if j > 1 and _neighbours(t, w) else 1.0
+                sub = (SLIP if j > 1 else FIRST_SLIP) if _neighbours(t, w) else 1.0
             best = min(d[i - 1][j - 1] + sub,                     # match or substitution
                        d[i - 1][j] + _extra_cost(typed, i - 1),   # an extra typed letter
                        d[i][j - 1] + _drop_cost(j - 1))           # a dropped letter
@@ -177,17 +243,13 @@ def typo_cost(typed: str, word: str) -> float:
 
 def _drop_cost(j: int) -> float:
     """The cost of the word's letter ``j`` missing from what was typed."""
-    return SLIP if j > 0 else 1.0
+    return SLIP if j > 0 else FIRST_SLIP
 
 
 def _extra_cost(typed: str, i: int) -> float:
-    """The cost of ``typed[i]`` being a stray letter: cheap if it doubles or neighbours the letter
-    typed beside it (a key pressed twice, or a finger catching the next key), unless it is first."""
-    if i == 0:
-        return 1.0
-    ch = typed[i]
-    beside = [typed[k] for k in (i - 1, i + 1) if k < len(typed)]
-    return SLIP if any(b == ch or _neighbours(b, ch) for b in beside) else 1.0
+    """The cost of ``typed[i]`` being a stray letter: cheap if it doubles the letter before it (a
+    key struck twice); a first letter, or one from elsewhere on the keyboard, costs 1."""
+    return SLIP if i > 0 and typed[i - 1] == typed[i] else 1.0
 
 
 class SpellCorrector:
@@ -197,7 +259,12 @@ class SpellCorrector:
     in the vocabulary (names, the robot's name). ``real_words``: the real English words never
     corrected (default: :func:`english_words`, loaded on first use). ``index``: builds the
     :class:`NearestWords` search over the vocabulary (default :class:`SymSpellIndex`).
-    ``break_ties``: let :func:`typo_cost` choose among words at the same edit distance.
+    ``break_ties``: choose among words at the same edit distance: the one :func:`typo_cost` makes
+    strictly cheapest or, failing that, the shortest of the cheapest if all of them have the same
+    ``meaning`` (a word -> anything comparable; words it lacks mean only themselves; see
+    :func:`vocabulary_meanings`). A tie is never broken *away* from a ``sensitive`` word (one a
+    refusal or a stop hangs on) unless the winner is cheaper by :data:`SENSITIVE_MARGIN`:
+    "torward" stays unknown rather than become "forward" over "toward" (as in "toward the cat").
 
     Construction only stores the word sets; the index is built on the first call (or by
     :meth:`warm`), once, thread-safely. Results are cached per token.
@@ -215,12 +282,16 @@ class SpellCorrector:
         real_words: Iterable[str] | None = None,
         index: Callable[[frozenset[str]], NearestWords] = SymSpellIndex,
         break_ties: bool = True,
+        meaning: Mapping[str, Hashable] | None = None,
+        sensitive: Iterable[str] = (),
     ):
         self.known = frozenset(known)
         self.protected = frozenset(protected) - self.known
         self._real = None if real_words is None else frozenset(real_words)
         self._make_index = index
         self.break_ties = bool(break_ties)
+        self._meaning = dict(meaning or {})
+        self.sensitive = frozenset(sensitive)
         self._index: NearestWords | None = None
         self._lock = threading.Lock()
         self._cache: dict[str, str | None] = {}
@@ -290,7 +361,19 @@ class SpellCorrector:
             return candidates[0]
         if len(candidates) < 2 or not self.break_ties:
             return None
-        costs = sorted((typo_cost(token, word), word) for word in candidates)
-        if costs[0][0] < costs[1][0] - 1e-9:
-            return costs[0][1]
-        return None
+        costs = {word: typo_cost(token, word) for word in candidates}
+        best = min(costs.values())
+        cheapest = [word for word in candidates if costs[word] < best + 1e-9]
+        meaning = self._meaning_of
+        if len({meaning(word) for word in cheapest}) > 1:
+            return None
+        winner = min(cheapest, key=lambda word: (len(word), word))
+        if winner not in self.sensitive:
+            rivals = [costs[word] for word in candidates
+                      if word in self.sensitive and meaning(word) != meaning(winner)]
+            if rivals and min(rivals) - best < SENSITIVE_MARGIN - 1e-9:
+                return None  # it may have been the word a refusal hangs on: leave it unknown
+        return winner
+
+    def _meaning_of(self, word: str) -> Hashable:
+        return self._meaning.get(word, ("only", word))
