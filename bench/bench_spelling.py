@@ -253,8 +253,8 @@ def main(argv: list[str] | None = None) -> int:
 
     ours = sorted(w for w in vocab if len(w) >= 4 and w.isalpha())
     for label, words in (("a real English word (symspellpy dictionary)", real),
-                         ("one of the 21,000 commonest (count >= 1,000,000)",
-                          S.english_words(1_000_000)),
+                         (f"one of the {len(S.english_words(1_000_000)):,} commonest "
+                          "(count >= 1,000,000)", S.english_words(1_000_000)),
                          ("a wamerican word", english)):
         index = S.SymSpellIndex(set(words) - vocab, limit=1)
         near = {w: found for w in ours if (found := index.nearest(w, 1))}

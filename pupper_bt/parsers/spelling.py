@@ -52,9 +52,10 @@ log = logging.getLogger("pupper_bt")
 
 MIN_CORRECTED_LENGTH = 4  # 3 letters or fewer: "sit", "set", "sat", "sir" are all real
 # A word counts as real English when symspellpy's dictionary (Google Books counts over SCOWL) has
-# it at least this often. 0 keeps all 82,765 words, rare ones too ("froward", "waling"): measured in
-# bench/bench_spelling.py, that leaves 1.2 points more typos unknown than keeping only the 21,000
-# commonest, but falsely corrects a sixth as many real words (1.0% of Debian's word list, not 5.9%).
+# it at least this often. 0 keeps every word, rare ones too ("froward", "waling"): measured in
+# bench/bench_spelling.py, that corrects 1.3 points fewer typos than keeping only the 22,000
+# commonest (92.6% against 93.9%) but falsely corrects a fifth as many real words (1.2% of
+# Debian's word list against 6.3%).
 REAL_WORD_MIN_COUNT = 0
 _DICTIONARY = "frequency_dictionary_en_82_765.txt"
 _CACHE_LIMIT = 4096  # distinct tokens remembered per corrector; hostile input cannot grow it more
