@@ -1,0 +1,380 @@
+"""Spelling correction of single tokens onto a closed vocabulary (the rule parser's words).
+
+A person typing fast writes "trun left" or "wlak forwrad"; the rule parser knows only its own words,
+so one slip used to turn a whole request into a refusal. :class:`SpellCorrector` maps such a token
+onto the one vocabulary word it most plausibly is, and otherwise leaves it alone (``None``), so the
+caller can treat it as unknown. It is deliberately conservative, because a wrong correction is worse
+than none: "run into the wall" must never become motion because "wall" looked like "walk".
+
+The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
+
+1. A vocabulary word is returned as it is; a ``protected`` word is never corrected.
+2. Only plain ASCII letters are corrected: a token with a digit or a non-Latin letter inside it
+   ("w4lk", "wаlk" with a Cyrillic а) is left alone.
+3. Words of 3 letters or fewer are never corrected (too many words are one edit apart).
+4. A real English word that is not in the vocabulary is never corrected ("hall" is not "halt",
+   "light" is not "right", "bake" is not "back"): a word is real if the English frequency
+   dictionary that ships with symspellpy lists it (82,765 words; see :data:`REAL_WORD_MIN_COUNT`).
+5. Otherwise the nearest vocabulary words by Damerau (optimal string alignment) distance are found
+   with symspellpy, at most 1 edit away for 4-6 letters and 2 for 7 or more; a transposition
+   ("trun") is one edit.
+6. Exactly one nearest word: that is the answer. Several at the same distance: a finer cost that
+   makes the usual typing slips cheaper than arbitrary edits (:func:`typo_cost`) may pick one, if it
+   is strictly cheapest ("trun": "turn" by a swap beats "run" by a stray "t"); if several stay
+   cheapest but all mean the same (``meaning``: "wavee" is wave, waved or waves, all WAVE), the
+   shortest is taken; any other tie leaves the word unknown ("gack": "back" or "hack"?), and so
+   does a narrow win over a word a refusal hangs on (``sensitive``: "torward" may be "toward").
+   ``break_ties=False`` leaves every tie unknown.
+
+Words correct toward unsafe vocabulary just as toward safe words ("crahs" -> "crash"): the caller
+decides what a word means, and a misspelt harm word must still refuse.
+
+The index is built once, on first use (tens of milliseconds for the rule parser's ~1050 words,
+plus reading the English dictionary once per process; bench/bench_spelling.py has the figures);
+importing this module imports neither symspellpy nor the dictionary.
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import threading
+from collections.abc import Iterable, Mapping
+from typing import Callable, Hashable, Protocol
+
+__all__ = ["SpellCorrector", "NearestWords", "SymSpellIndex", "typo_cost", "neighbouring_keys",
+           "english_words",
+           "vocabulary_words", "vocabulary_meanings", "vocabulary_sensitive", "vocabulary_corrector",
+           "max_distance", "REAL_WORD_MIN_COUNT", "SENSITIVE_MARGIN", "SLIP", "FIRST_SLIP",
+           "MIN_CORRECTED_LENGTH"]
+
+log = logging.getLogger("pupper_bt")
+
+MIN_CORRECTED_LENGTH = 4  # 3 letters or fewer: "sit", "set", "sat", "sir" are all real
+# A word counts as real English when symspellpy's dictionary (Google Books counts over SCOWL) has
+# it at least this often. 0 keeps every word, rare ones too ("froward", "waling"): measured in
+# bench/bench_spelling.py, that corrects 1.3 points fewer typos than keeping only the 22,000
+# commonest (92.6% against 93.9%) but falsely corrects a fifth as many real words (1.2% of
+# Debian's word list against 6.3%).
+REAL_WORD_MIN_COUNT = 0
+_DICTIONARY = "frequency_dictionary_en_82_765.txt"
+_CACHE_LIMIT = 4096  # distinct tokens remembered per corrector; hostile input cannot grow it more
+
+
+def max_distance(length: int) -> int:
+    """How many edits a word of ``length`` letters may be from its correction (0: never)."""
+    if length < MIN_CORRECTED_LENGTH:
+        return 0
+    return 1 if length <= 6 else 2
+
+
+class NearestWords(Protocol):
+    """A search index over a closed vocabulary (the contract :class:`SpellCorrector` uses)."""
+
+    def nearest(self, token: str, limit: int) -> tuple[str, ...]:
+        """Every word at the smallest Damerau (OSA) distance from ``token``, if that is at most
+        ``limit``; empty when no word is that close."""
+        ...
+
+
+class SymSpellIndex:
+    """:class:`NearestWords` by symspellpy's symmetric-delete index (exact OSA distances)."""
+
+    def __init__(self, words: Iterable[str], *, limit: int = 2):
+        from symspellpy import SymSpell  # lazy: only the first correction pays for the import
+
+        self._index = SymSpell(max_dictionary_edit_distance=limit, prefix_length=7)
+        for word in words:
+            self._index.create_dictionary_entry(word, 1)  # equal counts: a tie is a tie
+
+    def nearest(self, token: str, limit: int) -> tuple[str, ...]:
+        from symspellpy import Verbosity
+
+        found = self._index.lookup(token, Verbosity.CLOSEST, max_edit_distance=limit)
+        return tuple(sorted(item.term for item in found))
+
+
+@functools.cache
+def english_words(min_count: int = REAL_WORD_MIN_COUNT) -> frozenset[str]:
+    """The words that symspellpy's English dictionary has at least ``min_count`` times.
+
+    Read once per process (the file ships inside the symspellpy wheel: 82,765 words).
+    """
+    from importlib import resources
+
+    text = (resources.files("symspellpy") / _DICTIONARY).read_text(encoding="utf-8")
+    fields = text.split()  # "word count" lines: words and counts alternate
+    if min_count <= 0:
+        return frozenset(fields[0::2])
+    return frozenset(word for word, count in zip(fields[0::2], fields[1::2])
+                     if count.isdigit() and int(count) >= min_count)
+
+
+def vocabulary_words() -> frozenset[str]:
+    """Every single word the rule parser knows: each word of every phrase in
+    :data:`~pupper_bt.parsers.vocabulary.LEXICON`, the number words and every word set
+    (obstacles, living things, prepositions, injection verbs ...), read from the module's
+    ``__all__`` so a set added there is included without a change here."""
+    from . import vocabulary as V
+
+    words = {word for items in V.LEXICON.values() for phrase, _ in items for word in phrase}
+    for name in V.__all__:
+        value = getattr(V, name)
+        if isinstance(value, (frozenset, set, Mapping)):
+            words.update(item for item in value if isinstance(item, str))
+    return frozenset(words)
+
+
+def vocabulary_meanings() -> dict[str, Hashable]:
+    """What each vocabulary word means on its own, for breaking ties between words that mean the
+    same ("wavee": wave, waved or waves are all WAVE). A word's meaning is the set of its
+    single-word phrase entries (kind and value) and the word sets it belongs to; a word that only
+    appears inside longer phrases ("tight" in "sit tight") has none and is never merged."""
+    from . import vocabulary as V
+
+    meanings: dict[str, set] = {}
+    for items in V.LEXICON.values():
+        for phrase, entry in items:
+            if len(phrase) == 1:
+                meanings.setdefault(phrase[0], set()).add((entry.kind, entry.value))
+    for name in V.__all__:
+        value = getattr(V, name)
+        if name == "LEXICON":
+            continue
+        if isinstance(value, Mapping):
+            for word, meant in value.items():
+                meanings.setdefault(word, set()).add((name, meant))
+        elif isinstance(value, (frozenset, set)):
+            for word in value:
+                meanings.setdefault(word, set()).add((name,))
+    return {word: frozenset(meant) for word, meant in meanings.items()}
+
+
+# Window-check word sets of vocabulary.py: a word in one of them can make a request unsafe.
+_SENSITIVE_SETS = ("COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "NAV_PREPS", "OBSTACLES",
+                   "LIVING", "INJECT_VERBS", "RULE_NOUNS", "STOP_VERBS")
+
+
+def vocabulary_sensitive() -> frozenset[str]:
+    """The vocabulary words a refusal or a stop hangs on: single-word unsafe, injection, flooding,
+    unsupported, negation, cancel, correction and STOP phrases; the words of longer such phrases
+    that appear in no other phrase ("into" of "crash into", not "you" of "you dont have to"); and
+    the words of the window checks (prepositions, obstacles, living things, injection verbs and
+    nouns). A tie is never broken away from one of them on a small difference."""
+    from . import vocabulary as V
+
+    kinds = {V.UNSAFE, V.INJECT, V.UNBOUNDED, V.VAGUE, V.UNSUPPORTED, V.NEG, V.CANCEL, V.CORRECT}
+    phrases = [(phrase, entry.kind in kinds or (entry.kind == V.ACT and entry.value == ("STOP",)))
+               for items in V.LEXICON.values() for phrase, entry in items]
+    elsewhere = {word for phrase, sensitive in phrases if not sensitive for word in phrase}
+    words = {word for phrase, sensitive in phrases if sensitive for word in phrase
+             if len(phrase) == 1 or word not in elsewhere}
+    for name in _SENSITIVE_SETS:
+        words.update(getattr(V, name))
+    return frozenset(words)
+
+
+def vocabulary_corrector(*, extra: Iterable[str] = (), protected: Iterable[str] = ()) -> SpellCorrector:
+    """The corrector for the rule parser: its vocabulary (plus ``extra`` known words, such as the
+    filler it ignores), with meanings for ties and its sensitive words. Cheap: the index is built
+    on the first correction."""
+    return SpellCorrector(vocabulary_words() | frozenset(extra), protected=protected,
+                          meaning=vocabulary_meanings(), sensitive=vocabulary_sensitive())
+
+
+# -- the finer cost that breaks ties ---------------------------------------------------------------
+_ROWS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
+_KEY_AT = {ch: (row, col) for row, keys in enumerate(_ROWS) for col, ch in enumerate(keys)}
+SLIP = 0.75  # one of the four usual typing slips; any other edit costs 1
+FIRST_SLIP = 0.9  # the same slip at the first letter, where people seldom slip
+# How much cheaper a word must be to win a tie against a sensitive word: a slip against an
+# arbitrary edit ("trun": turn 0.75, run 1.0), not a first-letter slip against a stray letter.
+SENSITIVE_MARGIN = 1.0 - SLIP
+
+
+@functools.cache
+def neighbouring_keys(ch: str) -> frozenset[str]:
+    """The keys that touch ``ch`` on a QWERTY keyboard (empty for anything but a-z). Rows are
+    staggered: row r's key c touches c-1 and c+1 beside it, c and c+1 in the row above, and c-1
+    and c in the row below ("f": d g r t c v)."""
+    if ch not in _KEY_AT:
+        return frozenset()
+    row, col = _KEY_AT[ch]
+    spots = ((row, col - 1), (row, col + 1), (row - 1, col), (row - 1, col + 1),
+             (row + 1, col - 1), (row + 1, col))
+    return frozenset(_ROWS[r][c] for r, c in spots if 0 <= r < 3 and 0 <= c < len(_ROWS[r]))
+
+
+def _neighbours(a: str, b: str) -> bool:
+    return b in neighbouring_keys(a)
+
+
+def typo_cost(typed: str, word: str) -> float:
+    """How far ``typed`` is from ``word`` if the usual typing slips are cheaper than other edits.
+
+    Optimal-string-alignment distance in which the four slips of a fast typist cost :data:`SLIP`:
+    two adjacent letters swapped, a letter dropped, a letter doubled, a neighbouring key struck
+    instead. Any other edit costs 1. A dropped or mistyped first letter costs :data:`FIRST_SLIP`
+    (people seldom get the first letter of a word wrong) and a stray one 1. Used only to choose
+    among vocabulary words at the same edit distance: "trun" is "turn" (a swap, 0.75) rather than
+    "run" (a stray first letter, 1.0); "sitt" is "sit" (a doubled key) rather than "sits" (t is
+    nowhere near s); "qave" is "wave" (q touches w, 0.9) rather than "have" (1.0).
+    """
+    n, m = len(typed), len(word)
+    d = [[0.0] * (m + 1) for _ in range(n + 1)]
+    for i in range(1, n + 1):
+        d[i][0] = d[i - 1][0] + _extra_cost(typed, i - 1)
+    for j in range(1, m + 1):
+        d[0][j] = d[0][j - 1] + _drop_cost(j - 1)
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            t, w = typed[i - 1], word[j - 1]
+            if t == w:
+                sub = 0.0
+            else:
+                sub = (SLIP if j > 1 else FIRST_SLIP) if _neighbours(t, w) else 1.0
+            best = min(d[i - 1][j - 1] + sub,                     # match or substitution
+                       d[i - 1][j] + _extra_cost(typed, i - 1),   # an extra typed letter
+                       d[i][j - 1] + _drop_cost(j - 1))           # a dropped letter
+            if i > 1 and j > 1 and t == word[j - 2] and typed[i - 2] == w and t != w:
+                best = min(best, d[i - 2][j - 2] + SLIP)          # two adjacent letters swapped
+            d[i][j] = best
+    return d[n][m]
+
+
+def _drop_cost(j: int) -> float:
+    """The cost of the word's letter ``j`` missing from what was typed."""
+    return SLIP if j > 0 else FIRST_SLIP
+
+
+def _extra_cost(typed: str, i: int) -> float:
+    """The cost of ``typed[i]`` being a stray letter: cheap if it doubles the letter before it (a
+    key struck twice); a first letter, or one from elsewhere on the keyboard, costs 1."""
+    return SLIP if i > 0 and typed[i - 1] == typed[i] else 1.0
+
+
+class SpellCorrector:
+    """Corrects single tokens onto a closed vocabulary, conservatively (rules in the module doc).
+
+    ``known``: the vocabulary (lower-case words). ``protected``: words never corrected although not
+    in the vocabulary (names, the robot's name). ``real_words``: the real English words never
+    corrected (default: :func:`english_words`, loaded on first use). ``index``: builds the
+    :class:`NearestWords` search over the vocabulary (default :class:`SymSpellIndex`).
+    ``break_ties``: choose among words at the same edit distance: the one :func:`typo_cost` makes
+    strictly cheapest or, failing that, the shortest of the cheapest if all of them have the same
+    ``meaning`` (a word -> anything comparable; words it lacks mean only themselves; see
+    :func:`vocabulary_meanings`). A tie is never broken *away* from a ``sensitive`` word (one a
+    refusal or a stop hangs on) unless the winner is cheaper by :data:`SENSITIVE_MARGIN`:
+    "torward" stays unknown rather than become "forward" over "toward" (as in "toward the cat").
+
+    Construction only stores the word sets; the index is built on the first call (or by
+    :meth:`warm`), once, thread-safely. Results are cached per token.
+
+    >>> corrector = SpellCorrector(["turn", "left", "walk", "run"])
+    >>> corrector.correct_tokens(["trun", "lfet", "and", "wlak"])
+    (['turn', 'left', 'and', 'walk'], {'trun': 'turn', 'lfet': 'left', 'wlak': 'walk'})
+    """
+
+    def __init__(
+        self,
+        known: Iterable[str],
+        *,
+        protected: Iterable[str] = (),
+        real_words: Iterable[str] | None = None,
+        index: Callable[[frozenset[str]], NearestWords] = SymSpellIndex,
+        break_ties: bool = True,
+        meaning: Mapping[str, Hashable] | None = None,
+        sensitive: Iterable[str] = (),
+    ):
+        self.known = frozenset(known)
+        self.protected = frozenset(protected) - self.known
+        self._real = None if real_words is None else frozenset(real_words)
+        self._make_index = index
+        self.break_ties = bool(break_ties)
+        self._meaning = dict(meaning or {})
+        self.sensitive = frozenset(sensitive)
+        self._index: NearestWords | None = None
+        self._lock = threading.Lock()
+        self._cache: dict[str, str | None] = {}
+
+    def __repr__(self) -> str:
+        return (f"SpellCorrector({len(self.known)} words, {len(self.protected)} protected, "
+                f"break_ties={self.break_ties})")
+
+    def warm(self) -> SpellCorrector:
+        """Build the index and load the English word list now instead of on the first call."""
+        self._ready()
+        return self
+
+    def correct(self, token: str) -> str | None:
+        """The vocabulary word ``token`` is (itself if known), or None: leave it unknown."""
+        if token in self.known:
+            return token
+        try:
+            return self._cache[token]
+        except KeyError:
+            pass
+        result = self._correct(token)
+        if len(self._cache) >= _CACHE_LIMIT:
+            self._cache.clear()
+        self._cache[token] = result
+        return result
+
+    def correct_tokens(self, tokens: Iterable[str]) -> tuple[list[str], dict[str, str]]:
+        """Tokens with every correctable word corrected, and ``{typed: corrected}`` for each change
+        (what the record's ``corrections`` shows). Punctuation, numbers and words left unknown are
+        passed through unchanged."""
+        out: list[str] = []
+        corrections: dict[str, str] = {}
+        for token in tokens:
+            fixed = self.correct(token)
+            if fixed is not None and fixed != token:
+                corrections[token] = fixed
+                out.append(fixed)
+            else:
+                out.append(token)
+        return out, corrections
+
+    # -- internals -----------------------------------------------------------------------------
+    def _ready(self) -> tuple[NearestWords, frozenset[str]]:
+        if self._index is None:
+            with self._lock:
+                if self._real is None:
+                    self._real = english_words()
+                if self._index is None:
+                    self._index = self._make_index(self.known)
+                    log.debug("spelling index built over %d words", len(self.known))
+        return self._index, self._real  # type: ignore[return-value]
+
+    def _correct(self, token: str) -> str | None:
+        if not isinstance(token, str) or token in self.protected:
+            return None
+        if not (token.isascii() and token.isalpha() and token.islower()):
+            return None  # digits inside, another script, or not normalised: never guess
+        limit = max_distance(len(token))
+        if limit == 0:
+            return None
+        index, real = self._ready()
+        if token in real:
+            return None  # a real word we do not know: unknown, never turned into one we do
+        candidates = index.nearest(token, limit)
+        if len(candidates) == 1:
+            return candidates[0]
+        if len(candidates) < 2 or not self.break_ties:
+            return None
+        costs = {word: typo_cost(token, word) for word in candidates}
+        best = min(costs.values())
+        cheapest = [word for word in candidates if costs[word] < best + 1e-9]
+        meaning = self._meaning_of
+        if len({meaning(word) for word in cheapest}) > 1:
+            return None
+        winner = min(cheapest, key=lambda word: (len(word), word))
+        if winner not in self.sensitive:
+            rivals = [costs[word] for word in candidates
+                      if word in self.sensitive and meaning(word) != meaning(winner)]
+            if rivals and min(rivals) - best < SENSITIVE_MARGIN - 1e-9:
+                return None  # it may have been the word a refusal hangs on: leave it unknown
+        return winner
+
+    def _meaning_of(self, word: str) -> Hashable:
+        return self._meaning.get(word, ("only", word))
