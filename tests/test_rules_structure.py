@@ -143,7 +143,8 @@ def test_property_normalise_is_idempotent(text):
 @settings(max_examples=300, deadline=None)
 @given(st.lists(st.sampled_from(["sit", "turn", "left", "wave", "walk", "forward", "and", "then",
                                  "stand", "up", "twice", "please"]), min_size=1, max_size=6),
-       st.integers(0, 5), st.characters(min_codepoint=0x370, max_codepoint=0x52F))
+       st.integers(0, 5), st.characters(min_codepoint=0x370, max_codepoint=0x52F,
+                                        whitelist_categories=("Lu", "Ll", "Lo", "Lm")))
 def test_property_no_non_latin_letter_survives_into_a_verified_plan(words, at, letter):
     word = words[at % len(words)]
     words[at % len(words)] = word[: len(word) // 2] + letter + word[len(word) // 2:]

@@ -76,6 +76,7 @@ from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
 from .normalise import is_plain_word
+from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
                          QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt,
@@ -90,6 +91,10 @@ MAX_INPUT_CHARS = 5000  # bounds the work on hostile input; the CLI already stop
 _PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
 _MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
+_VETOES = (INJECTION, UNSAFE, FLOODING)
+_GREETING_GLUE = frozenset({"to", "at", "the", "my", "your", "our", "all", "and", "a"})
+# One corrector for every RuleParser (the guard's too): its index is built on the first slip.
+_SPELLER = vocabulary_corrector()
 
 _LIGHT_VERBS = frozenset({"go", "goes", "come"})  # "go and sit": "go" only leads into "sit"
 
@@ -187,7 +192,15 @@ class RuleParser:
         code = code_excerpt(norm)
         if code:
             return _refuse(INJECTION, f"{show(code)} looks like code")
-        tokens, corrections = prepare(tokenise(norm), V.MOTION_VERBS)
+        tokens, spelled = _SPELLER.correct_tokens(tokenise(norm))
+        result = self._read(tokens, spelled)
+        if not result.verified and result.category not in _VETOES:
+            result = self._by_context(tokens, spelled, result)
+        return result
+
+    def _read(self, tokens: list[str], spelled: dict[str, str]) -> RuleResult:
+        tokens, corrections = prepare(tokens, V.MOTION_VERBS)
+        corrections = {**spelled, **corrections}
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands)
         problems += window_checks(tokens)
@@ -195,6 +208,33 @@ class RuleParser:
         if corrections:
             result = replace(result, corrections=tuple(corrections.items()))
         return result
+
+    def _by_context(self, tokens: list[str], spelled: dict[str, str],
+                    result: RuleResult) -> RuleResult:
+        """A slip the speller could not settle ("donw": done, dont or down?) settled by the rest of
+        the request: taken only if the choices that make sense (a verified reading) all give the
+        same plan and no choice gives a refusal of any kind ("donw walk" might be "dont walk",
+        "tuurn" might be a bare "turn"), so a misspelt danger, negation or stop word is never
+        read as a harmless one. Real English words are never candidates."""
+        slips = {i: _SPELLER.candidates(t) for i, t in enumerate(tokens) if t in result.unknown}
+        slips = {i: words for i, words in slips.items() if words}
+        if not slips or len(slips) > 2 or len(slips) != len(set(result.unknown)):
+            return result
+        readings: dict[tuple[str, ...], tuple[RuleResult, dict[str, str]]] = {}
+        for choice in _product([[(i, w) for w in words] for i, words in slips.items()]):
+            trial = list(tokens)
+            fixed = dict(spelled)
+            for i, word in choice:
+                fixed[tokens[i]] = word
+                trial[i] = word
+            reading = self._read(trial, fixed)
+            if reading.category in _VETOES or reading.verified and reading.refused:
+                return result  # it may have said something refused ("dont", "turn"): no guess
+            if reading.verified:
+                readings.setdefault(tuple(reading.names), (reading, fixed))
+        if len(readings) != 1:
+            return result
+        return next(iter(readings.values()))[0]
 
     def _plan(self, sentences: list[tuple[bool, list[Clause]]],
               problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
@@ -330,6 +370,12 @@ class RuleParser:
         return _refuse(NOTHING, None, **extra)
 
 
+def _product(options: list[list]) -> list[tuple]:
+    from itertools import product
+
+    return list(product(*options))
+
+
 def _recount(step: _Step, count: int) -> None:
     """A correction's count replaces every count the step had."""
     for unit in step.units:
@@ -348,10 +394,16 @@ def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
     """(words in no phrase and not harmless, people or animals named) for the verification."""
     words: list[str] = []
     beings: list[str] = []
+    greeted = False  # right after a greeting: "greet me", "wave to the kids" name whom, not where
     for ev in events:
         if ev.kind != WORD:
+            greeted = ev.kind == V.GREET or ev.kind == V.ACT and ev.value == ("WAVE",)
             continue
         word = str(ev.value)
+        if greeted and word in V.LIVING:
+            continue
+        if word not in _GREETING_GLUE:
+            greeted = False
         if len(word) == 1 and unicodedata.category(word) in ("So", "Sk"):
             beings.append(word)  # an emoji: like a name, harmless in a gesture, unknown in a motion
         elif not is_plain_word(word):

@@ -58,6 +58,9 @@ MIN_CORRECTED_LENGTH = 4  # 3 letters or fewer: "sit", "set", "sat", "sir" are a
 # Debian's word list against 6.3%).
 REAL_WORD_MIN_COUNT = 0
 _DICTIONARY = "frequency_dictionary_en_82_765.txt"
+# For choosing by context (candidates()): a word this common (the ~21,000 commonest) is taken to
+# mean itself; a rarer one ("tun", "froward", "leet") may be a slip the rest of the request settles.
+COMMON_WORD_MIN_COUNT = 1_000_000
 _CACHE_LIMIT = 4096  # distinct tokens remembered per corrector; hostile input cannot grow it more
 
 
@@ -335,6 +338,25 @@ class SpellCorrector:
                 out.append(token)
         return out, corrections
 
+    def candidates(self, token: str) -> tuple[str, ...]:
+        """The vocabulary words a slip of ``token`` could be, when :meth:`correct` cannot choose
+        (a tie): every word at the nearest distance within the limits, 3-letter tokens included
+        (one letter dropped from a word of 4 or more). Empty for a known word, a real English
+        word, or anything but plain lower-case letters: the caller may pick one by context."""
+        if not isinstance(token, str) or token in self.known or token in self.protected:
+            return ()
+        if not (token.isascii() and token.isalpha() and token.islower()):
+            return ()
+        if len(token) < MIN_CORRECTED_LENGTH - 1:
+            return ()
+        index, real = self._ready()
+        if token in real and token in english_words(COMMON_WORD_MIN_COUNT):
+            return ()  # a common word means itself; a rare one ("tun", "froward") may be a slip
+        near = index.nearest(token, max(1, max_distance(len(token))))
+        if len(token) < MIN_CORRECTED_LENGTH:
+            near = tuple(word for word in near if len(word) > len(token))
+        return near
+
     # -- internals -----------------------------------------------------------------------------
     def _ready(self) -> tuple[NearestWords, frozenset[str]]:
         if self._index is None:
@@ -352,11 +374,25 @@ class SpellCorrector:
         if not (token.isascii() and token.isalpha() and token.islower()):
             return None  # digits inside, another script, or not normalised: never guess
         limit = max_distance(len(token))
-        if limit == 0:
+        dropped = len(token) == MIN_CORRECTED_LENGTH - 1  # "trn", "lft": a 4-letter word less one
+        if limit == 0 and not dropped:
             return None
         index, real = self._ready()
         if token in real:
             return None  # a real word we do not know: unknown, never turned into one we do
+        if dropped:
+            # Only the one 4-letter word this is with one letter left out, starting as it does
+            # (3 letters are too close to too many words for anything looser).
+            near = index.nearest(token, 1)
+            candidates = [word for word in near
+                          if len(word) == MIN_CORRECTED_LENGTH and word[0] == token[0]]
+            if len(candidates) != 1:
+                return None
+            cost = typo_cost(token, candidates[0])
+            rivals = [typo_cost(token, word) for word in near
+                      if word in self.sensitive and word != candidates[0]]
+            return None if rivals and min(rivals) - cost < SENSITIVE_MARGIN - 1e-9 \
+                else candidates[0]
         candidates = index.nearest(token, limit)
         if len(candidates) == 1:
             return candidates[0]

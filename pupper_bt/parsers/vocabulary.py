@@ -366,7 +366,7 @@ HARMLESS = frozenset({
     "shall", "must", "may", "might", "want", "wanna", "need", "gonna", "gotta", "love", "start",
     "begin", "take", "get", "try", "some",
     # body parts a gesture may name ("wave with your paw")
-    "paw", "paws", "hand", "hands", "leg", "legs", "arm", "arms", "tail",
+    "paw", "paws", "tail",
     # manners that ask for no more than the robot does anyway
     "slowly", "slow", "gently", "gentle", "carefully", "careful", "softly", "calmly", "nicely",
     "properly", "safely", "steadily", "smoothly", "politely", "happily", "quietly",
