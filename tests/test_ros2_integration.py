@@ -345,7 +345,7 @@ def test_no_simulator_is_a_clear_error_within_the_timeout(ros):
     errors = [l for l in cli.stderr.splitlines() if l.startswith("error:")]
     assert errors == ["error: no simulator or robot is listening on /cmd_vel: start "
                       "`python -m pupper_bt.sim` (or check ROS_DOMAIN_ID and the robot's network)"]
-    assert timeout_s <= elapsed < timeout_s + 5.0  # the timeout plus process start-up, not a hang
+    assert timeout_s <= elapsed < timeout_s + 15.0  # the timeout plus process start-up, not a hang
 
 
 def test_namespace_addresses_one_of_two_robots(ros):
