@@ -31,12 +31,19 @@ def utterances(argv, prompt="Command> "):
             yield line
 
 
-def show(turn, parser_label):
-    """The lab's columns for one command, in pipeline order (the robot's lines came before this)."""
+def show(turn, parser_label, verbose=False):
+    """The lab's columns for one command, in pipeline order (the robot's lines came before this).
+
+    The parser's answer is shown as the handout's table writes it (``LLM output: TURN_LEFT, SIT``),
+    whatever its format; ``verbose`` adds the model's raw text (the record keeps it as ``raw``)."""
+    from pupper_bt import answer_items
+
     if turn.transcript is not None:
         print(f"Transcription: {turn.transcript.text}")
     if turn.raw is not None:
-        print(f"{parser_label} output: {', '.join(turn.raw.split()) or '(empty)'}")
+        if verbose:
+            print(f"Raw {parser_label} text: {turn.raw.encode('unicode_escape').decode('ascii')}")
+        print(f"{parser_label} output: {', '.join(answer_items(turn.raw)) or '(empty)'}")
     if turn.error:
         print(f"error: {turn.error}")
     validated = ", ".join(turn.plan.names)
@@ -67,14 +74,14 @@ def run_safely(robot, body):
         robot.close()
 
 
-def run_loop(pipeline, argv, parser_label, prompt="Command> "):
+def run_loop(pipeline, argv, parser_label, prompt="Command> ", verbose=False):
     """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
     def body():
         any_failed = False
         for text in utterances(argv, prompt):
             print(f"User command: {text}")
             turn = pipeline.plan_text(text)
-            show(turn, parser_label)
+            show(turn, parser_label, verbose)
             turn = pipeline.execute(turn)
             any_failed |= failed(turn)
             print()

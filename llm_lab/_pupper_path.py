@@ -1,4 +1,11 @@
-"""Lets the lab scripts run from inside llm_lab/ in a checkout where pupper_bt is not pip-installed."""
+"""Lets the lab scripts run from inside llm_lab/ in a checkout where pupper_bt is not pip-installed,
+and says in one line what to install when the environment lacks a package.
+
+This folder's commands_config.json and llm_prompt.txt are *the student's files*: the lab scripts load
+them (edit them to change what the robot may do). In the repository they are identical to the
+packaged pupper_bt/commands_config.json and llm_prompt.txt (a test keeps them so); if one is
+deleted, the packaged file is used instead.
+"""
 
 import sys
 from pathlib import Path
@@ -8,5 +15,28 @@ if (_ROOT / "pupper_bt").is_dir() and str(_ROOT) not in sys.path:
     sys.path.insert(0, str(_ROOT))
 
 LAB = Path(__file__).resolve().parent
+INSTALL_HINT = "run `python -m pip install -r requirements.txt` in llm_lab/ (see llm_lab/README.md)"
+
+try:
+    import pupper_bt as _pupper_bt
+except ModuleNotFoundError as _exc:
+    _missing = _exc.name or str(_exc)
+    print(f"error: the lab needs the Python package {_missing!r}, which this environment lacks: "
+          f"{INSTALL_HINT}", file=sys.stderr)
+    raise SystemExit(2) from None
+
 CONFIG_PATH = LAB / "commands_config.json"
+if not CONFIG_PATH.exists():
+    CONFIG_PATH = _pupper_bt.DEFAULT_CONFIG_PATH
 PROMPT_PATH = LAB / "llm_prompt.txt"
+if not PROMPT_PATH.exists():
+    PROMPT_PATH = _pupper_bt.DEFAULT_PROMPT_PATH
+
+
+def load_lab_config():
+    """This folder's commands config; a bad one is one line on stderr and exit 2 (nothing runs)."""
+    try:
+        return _pupper_bt.load_config(CONFIG_PATH)
+    except _pupper_bt.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None

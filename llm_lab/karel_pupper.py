@@ -10,9 +10,9 @@ completion, with its timeout and STOP fallback, using the speeds in commands_con
 """
 
 import _pupper_path  # noqa: F401
-from pupper_bt import KarelPupper as _KarelPupper, load_config
+from pupper_bt import KarelPupper as _KarelPupper
 
-from _pupper_path import CONFIG_PATH
+from _pupper_path import load_lab_config
 
 __all__ = ["KarelPupper"]
 
@@ -21,5 +21,6 @@ class KarelPupper(_KarelPupper):
     """pupper_bt's KarelPupper, configured from this folder's commands_config.json."""
 
     def __init__(self, mode="mock", **options):
-        options.setdefault("config", load_config(CONFIG_PATH))
+        if "config" not in options:
+            options["config"] = load_lab_config()
         super().__init__(mode, **options)

@@ -8,9 +8,11 @@ with real_llm.py in the lab's table (python run_evaluation.py).
 import _pupper_path  # noqa: F401
 from pupper_bt import MockParser
 
+from _pupper_path import load_lab_config
+
 __all__ = ["mock_llm_response"]
 
-_PARSER = MockParser()
+_PARSER = MockParser(config=load_lab_config())  # spots only what commands_config.json allows
 
 
 def mock_llm_response(user_text):

@@ -1,19 +1,37 @@
 """The lab's real LLM call, built on pupper_bt: ``real_llm_response(user_text) -> raw output``.
 
-Reads this folder's ``llm_prompt.txt`` and asks Ollama at OLLAMA_URL (default
-http://localhost:11434/api/generate) with OLLAMA_MODEL (default llama3.2:3b), exactly as the lab's
-example does, plus a JSON schema of the allowed commands. The answer is *raw*: pass it through
-``sanitize_commands()`` before anything reaches the robot. When the server cannot answer,
+Reads this folder's ``llm_prompt.txt`` (filled in from ``commands_config.json``) and asks Ollama at
+OLLAMA_URL (default http://localhost:11434/api/generate) with OLLAMA_MODEL (default llama3.2:3b),
+exactly as the lab's example does, plus a JSON schema of the allowed commands. The model answers
+``{"commands": [...]}``; ``real_llm_response`` returns those commands one per line, as the handout
+asks (``real_llm_json(user_text)`` gives the model's own text). The answer is *raw*: pass it
+through ``sanitize_commands()`` before anything reaches the robot. When the server cannot answer,
 ParserError says why and what to do.
 
     python3 real_llm.py "turn left and sit"
+    python3 real_llm.py --verbose "turn left and sit"     # also the model's raw text
 """
 
 import sys
 
 import _pupper_path  # noqa: F401
 from _pupper_path import PROMPT_PATH
-from pupper_bt import ParserError, make_parser, sanitize_commands
+from command_parser import CONFIG, sanitize_commands
+from pupper_bt import ParserError, answer_items, make_parser
+
+_PARSER = None
+
+
+def _parser():
+    global _PARSER
+    if _PARSER is None:
+        _PARSER = make_parser("ollama", prompt_path=PROMPT_PATH, config=CONFIG)
+    return _PARSER
+
+
+def real_llm_json(user_text):
+    """The model's own answer text (JSON, ``{"commands": [...]}``), unvalidated."""
+    return _parser().respond(user_text)
 
 
 def real_llm_response(user_text):
@@ -21,15 +39,20 @@ def real_llm_response(user_text):
     Sends user_text to a real LLM and returns the raw model output.
     The model output must contain only commands, one per line.
     """
-    return make_parser("ollama", prompt_path=PROMPT_PATH).respond(user_text)
+    return "\n".join(answer_items(real_llm_json(user_text)))
 
 
 if __name__ == "__main__":
-    text = " ".join(sys.argv[1:]) or "Please move forward and then turn left."
+    args = sys.argv[1:]
+    verbose = any(a in ("-v", "--verbose") for a in args)
+    text = " ".join(a for a in args if a not in ("-v", "--verbose")) or "Please move forward and then turn left."
     try:
-        raw = real_llm_response(text)
+        raw_json = real_llm_json(text)
     except ParserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(1)
-    print("Real LLM output:", ", ".join(raw.split()))
-    print("Validated commands:", ", ".join(sanitize_commands(raw.splitlines()).names))
+    lines = answer_items(raw_json)
+    if verbose:
+        print("Raw model text:", raw_json.encode("unicode_escape").decode("ascii"))
+    print("LLM output:", ", ".join(lines) or "(empty)")
+    print("Validated commands:", ", ".join(sanitize_commands(lines).names))

@@ -29,7 +29,7 @@ __all__ = ["Ros2Backend", "main"]
 
 def main(argv):
     robot = KarelPupper(mode="sim")
-    plan = sanitize_commands(argv, max_commands=robot.config.max_commands)
+    plan = sanitize_commands(argv, config=robot.config)
     print("Validated commands:", ", ".join(plan.names) + (f"  (refused: {plan.reason})" if plan.refused else ""))
 
     def body():

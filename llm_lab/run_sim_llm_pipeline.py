@@ -25,6 +25,7 @@ def main(argv):
     p.add_argument("--parser", default="ollama", choices=["ollama", "openai", "rules", "mock"])
     p.add_argument("--namespace", default="", help="ROS 2 namespace of the simulator or robot")
     p.add_argument("--mode", default="sim", choices=["sim", "mock"], help="mock: no ROS 2 needed")
+    p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)
     try:
@@ -32,7 +33,7 @@ def main(argv):
     except PupperError as exc:  # e.g. an unreadable llm_prompt.txt
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    return run_loop(Pipeline(parser=parser, robot=robot), args.commands, "LLM")
+    return run_loop(Pipeline(parser=parser, robot=robot), args.commands, "LLM", verbose=args.verbose)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ def main(argv):
     p.add_argument("--whisper-model", default=None, help="faster-whisper model path or name")
     p.add_argument("--mode", default="sim", choices=["sim", "mock"])
     p.add_argument("--namespace", default="")
+    p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
 
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)
@@ -41,7 +42,7 @@ def main(argv):
             for path in args.audio or [record_audio(args.record or 4.0)]:
                 print(f"Audio: {path}")
                 turn = pipeline.plan_audio(path)
-                show(turn, "LLM")
+                show(turn, "LLM", args.verbose)
                 turn = pipeline.execute(turn)
                 any_failed |= failed(turn)
                 print()

@@ -11,7 +11,7 @@ from .backends.ros2 import Ros2Backend
 from .backends.sim import SimBackend
 from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
 from .clock import Clock, FakeClock, MonotonicClock
-from .commands import Command, CommandConfig, CommandSpec, load_config
+from .commands import DEFAULT_CONFIG_PATH, Command, CommandConfig, CommandSpec, load_config
 from .compiler import Compiled, LanguageToTree, build_tree, clean_utterance
 from .errors import (
     BackendError,
@@ -31,10 +31,10 @@ from .parsers import MockParser, Parser, make_parser
 from .parsers.auto import choose_parser
 from .parsers.ollama import OllamaParser
 from .parsers.openai_compat import OpenAICompatibleParser
-from .prompt import load_prompt
+from .prompt import DEFAULT_PROMPT_PATH, load_prompt, render_prompt
 from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
-from .sanitize import Plan, sanitize_commands
+from .sanitize import Plan, answer_items, sanitize_commands
 
 __version__ = "0.1.0"
 
@@ -66,6 +66,8 @@ __all__ = [
     "CommandSpec",
     "Compiled",
     "ConfigError",
+    "DEFAULT_CONFIG_PATH",
+    "DEFAULT_PROMPT_PATH",
     "ExecutionReport",
     "Executive",
     "FakeClock",
@@ -97,6 +99,7 @@ __all__ = [
     "TranscriptionError",
     "TreeFileError",
     "Turn",
+    "answer_items",
     "build_tree",
     "choose_parser",
     "clean_utterance",
@@ -107,6 +110,7 @@ __all__ = [
     "load_prompt",
     "make_parser",
     "record_audio",
+    "render_prompt",
     "sanitize_commands",
     "speech_to_text",
     "__version__",

@@ -1,28 +1,73 @@
-"""The allowed commands and their parameters.
+"""The allowed commands, their parameters and the physical limits they must stay within.
 
-The command set is closed: :class:`Command` lists everything the robot may ever be asked to do, and
-nothing a parser or language model says can add to it. The *parameters* of each command (speed,
-how long it runs, how long it may take before it counts as failed) are data, loaded from
-``commands_config.json`` so students can tune them without touching code.
+``commands_config.json`` is the allow-list: a command the file does not list is disabled
+everywhere (the sanitizer refuses it, the prompt and the language models' JSON schema leave it
+out), and STOP can never be removed. The eight built-in commands are :class:`Command` members so
+code can name them (``Command.STOP``); a config may add *high-level* commands of its own (a
+``LIE_DOWN`` posture, say): their names are validated (``[A-Z][A-Z_]{1,31}``) and they become
+``Command`` values too, so no code changes for them.
+
+Every number is checked against physical bounds before anything runs, whichever parser is used:
+the direction of each built-in motion is fixed by its name (MOVE_FORWARD cannot drive backward),
+speeds stay within ``limits`` (0.3 m/s and 1.2 rad/s unless the config raises them, never past
+Pupper v3's own caps :data:`CEILING_LINEAR_MPS` and :data:`CEILING_ANGULAR_RADPS`), a command
+lasts at most :data:`MAX_DURATION_S`, and booleans are not numbers.
 """
 
 from __future__ import annotations
 
+import re
 from enum import Enum
 from importlib import resources
 from pathlib import Path
-from typing import Literal, Mapping
+from typing import Any, Literal, Mapping
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    StrictFloat,
+    StrictInt,
+    StrictStr,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from .errors import ConfigError
 from .jsonfile import load_model
 
-__all__ = ["Command", "CommandSpec", "CommandConfig", "load_config", "DEFAULT_CONFIG_PATH"]
+__all__ = [
+    "Command", "CommandSpec", "CommandConfig", "Limits", "load_config", "DEFAULT_CONFIG_PATH",
+    "COMMAND_NAME_PATTERN", "CEILING_LINEAR_MPS", "CEILING_ANGULAR_RADPS", "MAX_DURATION_S",
+    "DEFAULT_MAX_LINEAR_MPS", "DEFAULT_MAX_ANGULAR_RADPS",
+]
+
+#: What a command name looks like (built-in or defined by a config).
+COMMAND_NAME_PATTERN = r"[A-Z][A-Z_]{1,31}"
+_NAME = re.compile(COMMAND_NAME_PATTERN)
+
+#: Pupper v3's own velocity caps: a config's ``limits`` may raise the defaults up to these, no further.
+CEILING_LINEAR_MPS = 0.75
+CEILING_ANGULAR_RADPS = 2.1
+#: The speeds allowed when a config has no ``limits`` block (a small robot on a lab table).
+DEFAULT_MAX_LINEAR_MPS = 0.3
+DEFAULT_MAX_ANGULAR_RADPS = 1.2
+#: The longest one command may run: a plan is re-checked by a person between utterances.
+MAX_DURATION_S = 3.0
+#: The longest a command may take before it counts as failed and the robot is stopped.
+MAX_TIMEOUT_S = 60.0
 
 
 class Command(str, Enum):
-    """The eight commands the robot accepts. Order here is the order used in prompts and docs."""
+    """A command name. The eight built-ins are members; order here is the order used in prompts.
+
+    ``Command("LIE_DOWN")`` gives a config-defined command (any name matching
+    :data:`COMMAND_NAME_PATTERN`); it is *not* an allowed command by itself: only a config that
+    defines it makes it one (``config.is_enabled``), and ``sanitize_commands`` checks exactly that.
+    ``list(Command)`` is the built-ins only.
+    """
 
     MOVE_FORWARD = "MOVE_FORWARD"
     MOVE_BACKWARD = "MOVE_BACKWARD"
@@ -32,6 +77,24 @@ class Command(str, Enum):
     STAND = "STAND"
     WAVE = "WAVE"
     STOP = "STOP"
+
+    @classmethod
+    def _missing_(cls, value: object) -> "Command | None":
+        # A pseudo-member, as enum.Flag makes them: cached so Command("X") is Command("X").
+        if not isinstance(value, str) or not _NAME.fullmatch(value):
+            return None
+        member = cls._value2member_map_.get(value)
+        if member is None:
+            member = str.__new__(cls, value)
+            member._name_ = value
+            member._value_ = value
+            cls._value2member_map_[value] = member
+        return member
+
+    @property
+    def builtin(self) -> bool:
+        """True for the eight commands the lab defines, False for a config-defined one."""
+        return self._name_ in type(self).__members__
 
     @property
     def spoken(self) -> str:
@@ -44,70 +107,210 @@ class Command(str, Enum):
 
 CommandKind = Literal["motion", "high_level", "stop"]
 
+# The direction each built-in motion must have: (sign of linear_x_mps, sign of angular_z_radps).
+_MOTION_SIGNS: dict[Command, tuple[int, int]] = {
+    Command.MOVE_FORWARD: (1, 0),
+    Command.MOVE_BACKWARD: (-1, 0),
+    Command.TURN_LEFT: (0, 1),
+    Command.TURN_RIGHT: (0, -1),
+}
+_SIGN_WORDS = {1: "positive", -1: "negative", 0: "0"}
+
 
 class CommandSpec(BaseModel):
     """How one command is carried out.
 
     ``motion`` commands drive ``/cmd_vel`` at (``linear_x_mps``, ``angular_z_radps``) for
-    ``duration_s``; ``high_level`` commands send the ``high_level`` string and take ``duration_s`` to
-    complete; ``stop`` zeroes the velocity and sends ``STOP``. ``timeout_s`` bounds how long the
-    command may run before it fails and the robot is stopped.
+    ``duration_s``; ``high_level`` commands send the ``high_level`` string (the command's own name)
+    and take ``duration_s`` to complete; ``stop`` zeroes the velocity and sends ``STOP``.
+    ``timeout_s`` bounds how long the command may run before it fails and the robot is stopped.
+    ``phrases`` are what people say for it ("lie down"), used by the prompt and the mock parser.
     """
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     kind: CommandKind
-    linear_x_mps: float = Field(0.0, ge=-1.0, le=1.0)
-    angular_z_radps: float = Field(0.0, ge=-3.0, le=3.0)
-    duration_s: float = Field(ge=0.0, le=30.0)
-    timeout_s: float = Field(gt=0.0, le=60.0)
-    high_level: str | None = None
-    description: str = ""
+    linear_x_mps: StrictFloat = 0.0
+    angular_z_radps: StrictFloat = 0.0
+    duration_s: StrictFloat = Field(ge=0.0)
+    timeout_s: StrictFloat = Field(gt=0.0)
+    high_level: StrictStr | None = None
+    description: StrictStr = ""
+    phrases: tuple[StrictStr, ...] = Field(default=(), max_length=32)
 
-    @model_validator(mode="after")
-    def _consistent(self) -> "CommandSpec":
-        if self.timeout_s < self.duration_s:
-            raise ValueError(
-                f"timeout_s ({self.timeout_s}) must be at least duration_s ({self.duration_s})"
-            )
-        if self.kind == "motion" and self.linear_x_mps == 0.0 and self.angular_z_radps == 0.0:
-            raise ValueError("a motion command needs a non-zero linear_x_mps or angular_z_radps")
-        if self.kind != "motion" and (self.linear_x_mps or self.angular_z_radps):
-            raise ValueError(f"a {self.kind} command cannot set a velocity")
-        if self.kind in ("high_level", "stop") and not self.high_level:
-            raise ValueError(f"a {self.kind} command needs its high_level string (e.g. \"SIT\")")
-        return self
+    @field_validator("phrases")
+    @classmethod
+    def _phrases(cls, phrases: tuple[str, ...]) -> tuple[str, ...]:
+        cleaned = tuple(" ".join(p.split()) for p in phrases)
+        for phrase in cleaned:
+            if not phrase or len(phrase) > 60:
+                raise ValueError("each phrase must be 1 to 60 characters of what people say")
+        return cleaned
 
 
-class CommandConfig(BaseModel):
-    """Every command's spec plus the plan-level limits. Immutable once loaded."""
+class Limits(BaseModel):
+    """The config's own speed caps; each may be raised only up to Pupper v3's ceiling."""
 
     model_config = ConfigDict(frozen=True, extra="forbid")
 
-    max_commands: int = Field(8, ge=1, le=64)
+    max_linear_mps: StrictFloat = DEFAULT_MAX_LINEAR_MPS
+    max_angular_radps: StrictFloat = DEFAULT_MAX_ANGULAR_RADPS
+
+    @field_validator("max_linear_mps")
+    @classmethod
+    def _linear(cls, value: float) -> float:
+        if not 0.0 < value <= CEILING_LINEAR_MPS:
+            raise PydanticCustomError(
+                "limit_ceiling", "{value} m/s is outside (0, {ceiling}]: Pupper v3's cap is {ceiling} m/s",
+                {"value": value, "ceiling": CEILING_LINEAR_MPS})
+        return value
+
+    @field_validator("max_angular_radps")
+    @classmethod
+    def _angular(cls, value: float) -> float:
+        if not 0.0 < value <= CEILING_ANGULAR_RADPS:
+            raise PydanticCustomError(
+                "limit_ceiling",
+                "{value} rad/s is outside (0, {ceiling}]: Pupper v3's cap is about {ceiling} rad/s",
+                {"value": value, "ceiling": CEILING_ANGULAR_RADPS})
+        return value
+
+
+def _bound(loc: tuple[str, ...], value: Any, message: str) -> InitErrorDetails:
+    return InitErrorDetails(type=PydanticCustomError("physical_bound", message), loc=loc, input=value)
+
+
+def _check_spec(name: Command, spec: CommandSpec, limits: Limits) -> InitErrorDetails | None:
+    """The first physical bound ``spec`` breaks, located at its field; None when it keeps them all."""
+    loc = ("commands", name.value)
+    if name in _MOTION_SIGNS:
+        if spec.kind != "motion":
+            return _bound(loc + ("kind",), spec.kind, f"{name} is a motion: its kind must be \"motion\"")
+        for field, sign in zip(("linear_x_mps", "angular_z_radps"), _MOTION_SIGNS[name]):
+            value = getattr(spec, field)
+            if (value > 0) - (value < 0) != sign:
+                return _bound(loc + (field,), value,
+                              f"{name} needs {field} {_SIGN_WORDS[sign]}, not {value} "
+                              "(the command's name fixes its direction)")
+    elif name is Command.STOP:
+        if spec.kind != "stop":
+            return _bound(loc + ("kind",), spec.kind, "STOP must have kind \"stop\"")
+    elif spec.kind != "high_level":
+        what = "SIT, STAND and WAVE are" if name.builtin else "a command the config adds is"
+        return _bound(loc + ("kind",), spec.kind,
+                      f"{what} high-level: kind must be \"high_level\" (only the four built-in "
+                      "motions may move the robot)")
+    if spec.kind != "motion":
+        for field in ("linear_x_mps", "angular_z_radps"):
+            if getattr(spec, field) != 0.0:
+                return _bound(loc + (field,), getattr(spec, field),
+                              f"a {spec.kind} command carries no velocity: set {field} to 0 or remove it")
+        if spec.high_level not in (None, name.value):
+            return _bound(loc + ("high_level",), spec.high_level,
+                          f"the high-level string of {name} must be its own name {name.value!r}")
+    if abs(spec.linear_x_mps) > limits.max_linear_mps:
+        return _bound(loc + ("linear_x_mps",), spec.linear_x_mps,
+                      f"|{spec.linear_x_mps}| m/s is above the limit {limits.max_linear_mps} m/s "
+                      f"(limits.max_linear_mps may be raised up to {CEILING_LINEAR_MPS})")
+    if abs(spec.angular_z_radps) > limits.max_angular_radps:
+        return _bound(loc + ("angular_z_radps",), spec.angular_z_radps,
+                      f"|{spec.angular_z_radps}| rad/s is above the limit {limits.max_angular_radps} "
+                      f"rad/s (limits.max_angular_radps may be raised up to {CEILING_ANGULAR_RADPS})")
+    if spec.duration_s > MAX_DURATION_S:
+        return _bound(loc + ("duration_s",), spec.duration_s,
+                      f"{spec.duration_s} s is above the limit {MAX_DURATION_S} s per command "
+                      "(repeat the command for longer)")
+    if spec.timeout_s < spec.duration_s:
+        return _bound(loc + ("timeout_s",), spec.timeout_s,
+                      f"timeout_s ({spec.timeout_s}) must be at least duration_s ({spec.duration_s})")
+    if spec.timeout_s > MAX_TIMEOUT_S:
+        return _bound(loc + ("timeout_s",), spec.timeout_s, f"timeout_s must be at most {MAX_TIMEOUT_S} s")
+    return None
+
+
+class CommandConfig(BaseModel):
+    """The allow-list: every enabled command's spec, the plan-level limits. Immutable once loaded."""
+
+    model_config = ConfigDict(frozen=True, extra="forbid")
+
+    max_commands: StrictInt = Field(8, ge=1, le=64)
+    limits: Limits = Limits()
     commands: Mapping[Command, CommandSpec]
 
+    @field_validator("commands", mode="before")
+    @classmethod
+    def _names(cls, commands: Any) -> Any:
+        if isinstance(commands, Mapping):
+            for name in commands:
+                if not isinstance(name, str) or not _NAME.fullmatch(name):
+                    raise PydanticCustomError(
+                        "command_name",
+                        "{name} is not a command name: use capitals and underscores "
+                        "(like LIE_DOWN), 2 to 32 characters",
+                        {"name": repr(name)[:40]})
+        return commands
+
     @model_validator(mode="after")
-    def _complete(self) -> "CommandConfig":
-        missing = [c.value for c in Command if c not in self.commands]
-        if missing:
-            raise ValueError(f"commands is missing {', '.join(missing)}")
-        if self.commands[Command.STOP].kind != "stop":
-            raise ValueError("STOP must have kind \"stop\"")
+    def _within_bounds(self) -> "CommandConfig":
+        if Command.STOP not in self.commands:
+            raise ValidationError.from_exception_data(type(self).__name__, [_bound(
+                ("commands",), None, "STOP cannot be removed: it is how the robot is always stopped")])
+        # Fill in the high-level string from the name (frozen: rebuild the mapping once).
+        filled: dict[Command, CommandSpec] = {}
+        for name, spec in self.commands.items():
+            problem = _check_spec(name, spec, self.limits)
+            if problem is not None:
+                raise ValidationError.from_exception_data(type(self).__name__, [problem])
+            if spec.kind != "motion" and spec.high_level is None:
+                spec = spec.model_copy(update={"high_level": name.value})
+            filled[name] = spec
+        object.__setattr__(self, "commands", filled)
         return self
 
     def spec(self, command: Command | str) -> CommandSpec:
-        return self.commands[Command(command)]
+        """The spec of an enabled command; ConfigError (one line) for a disabled or unknown one."""
+        try:
+            return self.commands[Command(command)]
+        except (KeyError, ValueError) as exc:
+            raise ConfigError(self.refusal(str(command))) from exc
+
+    def is_enabled(self, command: Command | str) -> bool:
+        try:
+            return Command(command) in self.commands
+        except ValueError:
+            return False
+
+    def refusal(self, name: str) -> str:
+        """Why ``name`` is not allowed, in the words the sanitizer and the CLI print."""
+        try:
+            command = Command(name)
+        except ValueError:
+            return f"{name!r} is not an allowed command"
+        if command.builtin:
+            return f"{command} is disabled in commands_config.json"
+        return f"{command} is not a command in commands_config.json"
+
+    @property
+    def enabled(self) -> tuple[Command, ...]:
+        """The enabled commands: built-ins in the lab's order, then the config's own, in file order."""
+        builtins = [c for c in Command if c in self.commands]
+        extras = [c for c in self.commands if not c.builtin]
+        return tuple(builtins + extras)
 
     @property
     def allowed(self) -> tuple[str, ...]:
-        return tuple(c.value for c in Command)
+        return tuple(c.value for c in self.enabled)
+
+    @property
+    def disabled(self) -> tuple[Command, ...]:
+        """Built-in commands this config leaves out."""
+        return tuple(c for c in Command if c not in self.commands)
 
     def json_schema(self) -> dict:
         """The JSON schema language models are asked to answer in: ``{"commands": [...]}``.
 
-        Derived from the command enum so a server's structured-output mode can only produce
-        allowed names. The answer is still sanitized: older servers ignore the schema.
+        Derived from this config's allow-list so a server's structured-output mode can only produce
+        enabled names. The answer is still sanitized: older servers ignore the schema.
         """
         return {
             "type": "object",
@@ -124,14 +327,21 @@ class CommandConfig(BaseModel):
 
 
 DEFAULT_CONFIG_PATH = Path(str(resources.files("pupper_bt") / "commands_config.json"))
+_DEFAULT: CommandConfig | None = None
 
 
 def load_config(path: str | Path | None = None) -> CommandConfig:
     """Load and validate a commands config (the packaged default when ``path`` is None).
 
-    Raises ConfigError with the offending field named, so a student who mistypes a key in
-    ``commands_config.json`` sees which one.
+    Raises ConfigError with the offending field and the bound named, so a student who mistypes a
+    key or a speed in ``commands_config.json`` sees which one; nothing runs with a bad config.
     """
+    global _DEFAULT
+    if path is None and _DEFAULT is not None:
+        return _DEFAULT  # immutable, and the sanitizer's default: read the packaged file once
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
-    return load_model(source, CommandConfig, error=ConfigError, what="config file",
-                      hint=f"check the --config path (the default is {DEFAULT_CONFIG_PATH})")
+    config = load_model(source, CommandConfig, error=ConfigError, what="config file",
+                        hint=f"check the --config path (the default is {DEFAULT_CONFIG_PATH})")
+    if path is None:
+        _DEFAULT = config
+    return config

@@ -140,7 +140,7 @@ class LanguageToTree:
             return "", Plan.stop("empty input: nothing was said")
         assessment = self.guard.assess(text) if self.guard is not None else None
         raw = self.parser.respond(text)
-        plan = sanitize_commands(raw, max_commands=self.config.max_commands)
+        plan = sanitize_commands(raw, config=self.config)
         if assessment is not None and assessment.reason:
             vetoed = self.guard.veto(assessment)
             if vetoed and plan.names != ["STOP"]:

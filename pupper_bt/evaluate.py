@@ -85,8 +85,13 @@ class VoiceRow:
     extra: dict = field(default_factory=dict)
 
 
-def load_cases(path: str | Path) -> list[Case]:
-    """Read a case file; InputError names the line of any bad row."""
+def load_cases(path: str | Path, *, config: CommandConfig | None = None) -> list[Case]:
+    """Read a case file; InputError names the line of any bad row.
+
+    ``expected`` is command names separated by spaces or commas (``TURN_LEFT SIT`` or the lab
+    table's own ``TURN_LEFT, SIT``), each enabled in ``config`` (the packaged one when None).
+    """
+    config = config if config is not None else load_config()
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -98,11 +103,11 @@ def load_cases(path: str | Path) -> list[Case]:
     cases = []
     for line, row in enumerate(reader, start=2):
         command = (row.get("command") or "").strip()
-        names = (row.get("expected") or "").split()
+        names = (row.get("expected") or "").replace(",", " ").split()
         try:
-            expected = Plan.of(names).names
+            expected = Plan.of(names, config=config).names
         except ValueError as exc:
-            raise InputError(f"{path}:{line}: expected {' '.join(names)!r} is not allowed commands") from exc
+            raise InputError(f"{path}:{line}: expected {' '.join(names)!r} is not allowed commands ({exc})") from exc
         if not command or not expected:
             raise InputError(f"{path}:{line}: each row needs a command and its expected commands")
         cases.append(Case(command, tuple(expected)))
@@ -269,7 +274,7 @@ def main(argv: list[str] | None = None) -> int:
     args = _build_arg_parser().parse_args(argv)
     try:
         config = load_config(args.config)
-        cases = load_cases(args.cases)
+        cases = load_cases(args.cases, config=config)
         options = {k: v for k, v in (("prompt_path", args.prompt_path), ("model", args.model),
                                      ("url", args.url)) if v is not None}
         llm = make_parser(args.llm, config=config, **options)

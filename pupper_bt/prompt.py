@@ -4,16 +4,33 @@ The packaged ``llm_prompt.txt`` holds the rules (allowed commands only, one per 
 unsafe or unknown -> STOP) and few-shot examples covering the command policy. Students tune the
 prompt without touching code; whatever a prompt makes a model say still goes through
 ``sanitize_commands()``, so a bad prompt can make the robot refuse, never misbehave.
+
+The prompt is a template filled from the commands config by :func:`render_prompt`, so the config
+stays the one source of the command set: ``{allowed_commands}`` becomes the enabled commands, one
+per line; ``{phrases}`` what people say for each (the config's ``phrases``); ``{max_commands}`` the
+plan limit; and a few-shot example whose answer uses a command the config does not enable is left
+out. A prompt without placeholders is used as it is (apart from that last rule).
 """
 
 from __future__ import annotations
 
+import re
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .errors import ConfigError
 
-__all__ = ["load_prompt", "DEFAULT_PROMPT_PATH", "MAX_PROMPT_BYTES"]
+if TYPE_CHECKING:
+    from .commands import CommandConfig
+
+__all__ = ["load_prompt", "render_prompt", "DEFAULT_PROMPT_PATH", "MAX_PROMPT_BYTES", "PLACEHOLDERS"]
+
+#: The placeholders :func:`render_prompt` fills in.
+PLACEHOLDERS = ("{allowed_commands}", "{phrases}", "{max_commands}")
+# One few-shot example: "User: ...", "Commands:", then its answer lines, up to a blank line.
+_EXAMPLE = re.compile(r"^User: [^\n]*\nCommands:\n((?:[^\n]+\n?)*)", re.MULTILINE)
+_NAME_WORD = re.compile(r"\b[A-Z][A-Z_]{1,31}\b")
 
 DEFAULT_PROMPT_PATH = Path(str(resources.files("pupper_bt") / "llm_prompt.txt"))
 # A prompt is a page or two of rules and examples; a larger file is the wrong file (a model, a log).
@@ -57,3 +74,39 @@ def load_prompt(path: str | Path | None = None) -> str:
             f"to use the packaged one ({DEFAULT_PROMPT_PATH})"
         )
     return text
+
+
+def _phrase_lines(config: "CommandConfig", indent: str) -> list[str]:
+    lines = []
+    for command in config.enabled:
+        phrases = config.spec(command).phrases
+        if phrases:
+            said = " or ".join(f'"{p}"' for p in phrases)
+            lines.append(f"{indent}{said} is {command.value}")
+    return lines
+
+
+def render_prompt(text: str, config: "CommandConfig") -> str:
+    """``text`` with its placeholders filled from ``config`` and disabled commands' examples removed.
+
+    Idempotent: a rendered prompt renders to itself. A line holding ``{phrases}`` is replaced by one
+    line per command that has phrases (indented like the placeholder), or removed when none has.
+    """
+    enabled = set(config.allowed)
+    out: list[str] = []
+    for line in text.split("\n"):
+        if "{phrases}" in line:
+            indent = line[: len(line) - len(line.lstrip())]
+            out.extend(_phrase_lines(config, indent))
+            continue
+        out.append(line)
+    text = "\n".join(out)
+    text = text.replace("{allowed_commands}", "\n".join(config.allowed))
+    text = text.replace("{max_commands}", str(config.max_commands))
+
+    def keep(match: re.Match) -> str:
+        names = set(_NAME_WORD.findall(match.group(1)))
+        return match.group(0) if names <= enabled else ""
+
+    text = _EXAMPLE.sub(keep, text)
+    return re.sub(r"\n{3,}", "\n\n", text).strip()

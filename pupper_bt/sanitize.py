@@ -4,6 +4,10 @@
 models wrap their answers in (case, bullets, numbering, commas, code fences, JSON), but every item
 that remains must *be* an allowed command. One unknown item and the whole plan becomes ``[STOP]``:
 a plan that is partly misunderstood is not executed in part.
+
+"Allowed" means enabled in the commands config (``config=``, the packaged one by default): a
+command removed from ``commands_config.json`` is refused with "WAVE is disabled in
+commands_config.json", and one the config adds (``LIE_DOWN``) is accepted.
 """
 
 from __future__ import annotations
@@ -13,9 +17,9 @@ import re
 from dataclasses import dataclass
 from typing import Iterable
 
-from .commands import Command
+from .commands import Command, CommandConfig, load_config
 
-__all__ = ["Plan", "sanitize_commands", "DEFAULT_MAX_COMMANDS"]
+__all__ = ["Plan", "sanitize_commands", "answer_items", "DEFAULT_MAX_COMMANDS"]
 
 DEFAULT_MAX_COMMANDS = 8
 # Longer than any honest answer for <= 64 commands; bounds the work done on hostile input.
@@ -23,7 +27,6 @@ _MAX_RAW_CHARS = 20_000
 _MAX_REJECTED_SHOWN = 10
 _MAX_ITEM_SHOWN = 60
 
-_ALLOWED = {c.value: c for c in Command}
 _FENCE = re.compile(r"^\s*```[\w-]*\s*$")
 # "- ", "* ", "• ", "1. ", "2) ", "(3) ", "#4 " in front of an item.
 _BULLET = re.compile(r"^(?:[-*+•·]+|\(?\d{1,3}[.):]|#\d{1,3})\s*")
@@ -62,9 +65,18 @@ class Plan:
         return cls((Command.STOP,), tuple(rejected), reason)
 
     @classmethod
-    def of(cls, commands: Iterable[Command | str]) -> "Plan":
-        """A plan from trusted command names (tree files, tests); unknown names raise ValueError."""
-        return cls(tuple(Command(str(c).upper()) for c in commands))
+    def of(cls, commands: Iterable[Command | str], *, config: CommandConfig | None = None) -> "Plan":
+        """A plan from trusted command names (tree files, tests).
+
+        A name that is not a command name raises ValueError; with ``config``, so does a command the
+        config does not enable (without it, the config that runs the plan checks that).
+        """
+        plan = cls(tuple(Command(str(c).upper()) for c in commands))
+        if config is not None:
+            for command in plan.commands:
+                if not config.is_enabled(command):
+                    raise ValueError(config.refusal(command.value))
+        return plan
 
 
 def _shorten(item: str) -> str:
@@ -95,16 +107,47 @@ def _normalise(item: str) -> str:
     return re.sub(r"\s+", "_", item).upper()
 
 
+def _items(raw: str) -> list[str]:
+    lines = [line for line in raw.splitlines() if not _FENCE.match(line)]
+    text = "\n".join(lines).strip()
+    items = _json_items(text)
+    if items is None:
+        items = _SEPARATORS.split(text)
+    return [i for i in (item.strip() for item in items) if i]
+
+
+def answer_items(raw: str | None) -> list[str]:
+    """The items of a parser's answer as the sanitizer reads them, *not* validated.
+
+    A JSON answer (``{"commands": ["TURN_LEFT", "SIT"]}``) gives its list; text gives its lines
+    (code fences dropped, commas and semicolons split). ``"\n".join(answer_items(raw))`` is the
+    lab's "commands, one per line" form of a model's JSON answer; it still must be sanitized.
+    """
+    if not raw or len(raw) > _MAX_RAW_CHARS:
+        return [raw] if raw else []
+    return _items(raw)
+
+
 def sanitize_commands(
-    raw: str | Iterable[str] | None, *, max_commands: int = DEFAULT_MAX_COMMANDS
+    raw: str | Iterable[str] | None,
+    *,
+    max_commands: int | None = None,
+    config: CommandConfig | None = None,
 ) -> Plan:
     """Validate a parser's raw answer into a :class:`Plan`. Never raises; fail-closed.
 
     ``raw`` is a string or a list of lines (the lab calls ``sanitize_commands(raw.splitlines())``).
-    The result contains only allowed commands: the parser's commands in order, or ``[STOP]`` with
-    the reason when anything in the answer is not an allowed command, the answer is empty, or it
-    has more than ``max_commands`` commands.
+    The result contains only commands ``config`` enables (the packaged config when None): the
+    parser's commands in order, or ``[STOP]`` with the reason when anything in the answer is not
+    an enabled command, the answer is empty, or it has more than ``max_commands`` commands (the
+    config's ``max_commands`` when not given).
     """
+    try:
+        config = config if config is not None else load_config()
+    except Exception as exc:  # fail-closed even if the packaged config is broken
+        return Plan.stop(f"no valid commands config ({exc})")
+    if max_commands is None:
+        max_commands = config.max_commands
     try:
         if raw is None:
             return Plan.stop("empty answer")
@@ -117,29 +160,32 @@ def sanitize_commands(
     if len(raw) > _MAX_RAW_CHARS:
         return Plan.stop(f"answer too long ({len(raw)} characters)", [_shorten(raw)])
 
-    lines = [line for line in raw.splitlines() if not _FENCE.match(line)]
-    text = "\n".join(lines).strip()
-    items = _json_items(text)
-    if items is None:
-        items = _SEPARATORS.split(text)
-    items = [i for i in (item.strip() for item in items) if i]
+    items = _items(raw)
     if not items:
         return Plan.stop("empty answer")
 
+    allowed = {c.value: c for c in config.enabled}
     commands: list[Command] = []
     rejected: list[str] = []
+    disabled: list[str] = []
     for item in items:
-        command = _ALLOWED.get(_normalise(item))
-        if command is None:
-            rejected.append(item)
-        else:
+        name = _normalise(item)
+        command = allowed.get(name)
+        if command is not None:
             commands.append(command)
-    if rejected:
+        elif name in Command.__members__:
+            disabled.append(name)  # a built-in the config leaves out: say so, not "unknown"
+        else:
+            rejected.append(item)
+    if rejected or disabled:
+        reasons = []
+        for name in dict.fromkeys(disabled):
+            reasons.append(config.refusal(name))
         shown = [_shorten(r) for r in rejected[:_MAX_REJECTED_SHOWN]]
-        more = f" (+{len(rejected) - len(shown)} more)" if len(rejected) > len(shown) else ""
-        return Plan.stop(
-            f"not an allowed command: {', '.join(repr(s) for s in shown)}{more}", shown
-        )
+        if shown:
+            more = f" (+{len(rejected) - len(shown)} more)" if len(rejected) > len(shown) else ""
+            reasons.append(f"not an allowed command: {', '.join(repr(s) for s in shown)}{more}")
+        return Plan.stop("; ".join(reasons), [*dict.fromkeys(disabled), *shown])
     if len(commands) > max_commands:
         return Plan.stop(
             f"plan of {len(commands)} commands is longer than max_commands={max_commands}",

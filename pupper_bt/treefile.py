@@ -18,7 +18,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
-from .commands import Command
+from .commands import Command, CommandConfig, load_config
 from .errors import TreeFileError
 from .jsonfile import load_model
 from .sanitize import Plan
@@ -80,10 +80,27 @@ class TreeFile(BaseModel):
         return Plan(self.commands())
 
 
-def load_tree(path: str | Path) -> TreeFile:
-    """Read and validate a tree file; TreeFileError names the file and the offending field."""
+def _first_disallowed(steps: list, config: CommandConfig, where: str) -> str | None:
+    for index, step in enumerate(steps):
+        if isinstance(step, Repeat):
+            found = _first_disallowed(step.steps, config, f"{where}.{index}.steps")
+            if found:
+                return found
+        elif not config.is_enabled(step):
+            return f"field {where}.{index}: {config.refusal(step.value)}"
+    return None
+
+
+def load_tree(path: str | Path, *, config: CommandConfig | None = None) -> TreeFile:
+    """Read and validate a tree file; TreeFileError names the file and the offending field.
+
+    Every step must be a command ``config`` (the packaged one when None) enables.
+    """
     tree = load_model(Path(path), TreeFile, error=TreeFileError, what="tree file",
                       hint="see trees/ for examples")
+    problem = _first_disallowed(tree.steps, config if config is not None else load_config(), "steps")
+    if problem:
+        raise TreeFileError(f"tree file {path}: {problem}")
     tree.commands()  # expansion limits are part of validity
     return tree
 

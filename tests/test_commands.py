@@ -51,9 +51,16 @@ def test_timeout_shorter_than_duration_is_refused(tmp_path, data):
         load_config(write(tmp_path, data))
 
 
-def test_a_command_cannot_be_added(tmp_path, data):
-    data["commands"]["BACKFLIP"] = dict(data["commands"]["SIT"])
-    with pytest.raises(ConfigError, match="BACKFLIP"):
+def test_an_added_command_must_be_high_level_and_well_named(tmp_path, data):
+    data["commands"]["BACKFLIP"] = dict(data["commands"]["SIT"])  # high_level "SIT": not its own name
+    with pytest.raises(ConfigError, match=r"commands\.BACKFLIP\.high_level: .*own name 'BACKFLIP'"):
+        load_config(write(tmp_path, data))
+    data["commands"]["BACKFLIP"] = dict(data["commands"]["MOVE_FORWARD"])
+    with pytest.raises(ConfigError, match=r"commands\.BACKFLIP\.kind: .*high_level"):
+        load_config(write(tmp_path, data))
+    del data["commands"]["BACKFLIP"]
+    data["commands"]["lie down"] = {"kind": "high_level", "duration_s": 1.0, "timeout_s": 2.0}
+    with pytest.raises(ConfigError, match="'lie down' is not a command name"):
         load_config(write(tmp_path, data))
 
 
@@ -65,7 +72,7 @@ def test_a_command_cannot_be_missing(tmp_path, data):
 
 def test_motion_needs_a_velocity(tmp_path, data):
     data["commands"]["TURN_LEFT"]["angular_z_radps"] = 0.0
-    with pytest.raises(ConfigError, match="non-zero"):
+    with pytest.raises(ConfigError, match=r"TURN_LEFT\.angular_z_radps: .*positive, not 0\.0"):
         load_config(write(tmp_path, data))
 
 
@@ -86,5 +93,6 @@ def test_json_schema_lists_exactly_the_allowed_commands():
     schema = load_config().json_schema()
     items = schema["properties"]["commands"]["items"]
     assert items["enum"] == [c.value for c in Command]
+    assert all(c.builtin for c in Command) and len(list(Command)) == 8
     assert schema["properties"]["commands"]["maxItems"] == 8
     assert schema["required"] == ["commands"]

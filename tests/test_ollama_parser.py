@@ -8,7 +8,7 @@ import pytest
 
 from pupper_bt import FakeClock, ParserError, load_config, sanitize_commands
 from pupper_bt.parsers.ollama import OllamaParser, ollama_base_url
-from pupper_bt.prompt import load_prompt
+from pupper_bt.prompt import load_prompt, render_prompt
 from fake_llm_server import (  # noqa: F401  (llm_server is a fixture)
     assert_one_line_error,
     Reply, free_port, llm_server, ollama_chat, ollama_generate, silent_port,
@@ -33,7 +33,7 @@ def test_generate_request_is_the_labs_plus_the_schema(llm_server):
     assert request.headers["content-type"] == "application/json"
     assert request.json == {
         "model": "tiny:1b",
-        "prompt": load_prompt() + "\n\nUser: turn left and sit\nCommands:",
+        "prompt": render_prompt(load_prompt(), load_config()) + "\n\nUser: turn left and sit\nCommands:",
         "stream": False,
         "options": {"temperature": 0},
         "format": SCHEMA,
@@ -84,7 +84,7 @@ def test_chat_endpoint_sends_the_prompt_as_system_message(llm_server):
     body = llm_server.requests[0].json
     assert llm_server.requests[0].path == "/api/chat"
     assert body["messages"] == [
-        {"role": "system", "content": load_prompt()},
+        {"role": "system", "content": render_prompt(load_prompt(), load_config())},
         {"role": "user", "content": "stand up and wave"},
     ]
     assert body["stream"] is False and body["options"] == {"temperature": 0}

@@ -8,7 +8,7 @@ import pytest
 
 from pupper_bt import ParserError, load_config, sanitize_commands
 from pupper_bt.parsers.openai_compat import OpenAICompatibleParser, openai_base_url
-from pupper_bt.prompt import load_prompt
+from pupper_bt.prompt import load_prompt, render_prompt
 from fake_llm_server import Reply, assert_one_line_error, free_port, llm_server, openai_chat  # noqa: F401
 
 CHAT = "/v1/chat/completions"
@@ -30,7 +30,7 @@ def test_request_has_system_prompt_temperature_zero_and_the_schema(llm_server):
     body = request.json
     assert body["model"] == "gemma"
     assert body["messages"] == [
-        {"role": "system", "content": load_prompt()},
+        {"role": "system", "content": render_prompt(load_prompt(), load_config())},
         {"role": "user", "content": "turn left and sit"},
     ]
     assert body["temperature"] == 0

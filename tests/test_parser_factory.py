@@ -129,12 +129,17 @@ def load_lab_module(monkeypatch):
 def test_lab_real_llm_response_uses_the_lab_prompt_and_environment(llm_server, monkeypatch):
     monkeypatch.setenv("OLLAMA_URL", f"{llm_server.url}/api/generate")
     monkeypatch.setenv("OLLAMA_MODEL", "lab-model")
-    llm_server.script("POST", "/api/generate", ollama_generate("MOVE_FORWARD\nTURN_LEFT\n"))
+    # The model answers in the schema's JSON; the lab's function gives the handout's form.
+    llm_server.script("POST", "/api/generate", ollama_generate('{"commands": ["MOVE_FORWARD", "TURN_LEFT"]}'))
     lab = load_lab_module(monkeypatch)
     raw = lab.real_llm_response("Please move forward and then turn left.")
     assert raw == "MOVE_FORWARD\nTURN_LEFT"
     body = llm_server.requests[0].json
-    lab_prompt = (ROOT / "llm_lab" / "llm_prompt.txt").read_text(encoding="utf-8").strip()
+    from pupper_bt import load_config, render_prompt
+
+    lab_prompt = render_prompt((ROOT / "llm_lab" / "llm_prompt.txt").read_text(encoding="utf-8").strip(),
+                               load_config(ROOT / "llm_lab" / "commands_config.json"))
+    assert "{allowed_commands}" not in lab_prompt and "\nWAVE\n" in lab_prompt
     assert body["prompt"] == lab_prompt + "\n\nUser: Please move forward and then turn left.\nCommands:"
     assert body["model"] == "lab-model"
 

@@ -49,8 +49,7 @@ def make_parser(name: str, **options: Any) -> Parser:
         # Only the config matters offline (max_commands); the LLM options were dropped above.
         return RuleParser(**options)
     if name == "mock":
-        options.pop("config", None)  # the lab's keyword baseline has no settings
-        return MockParser(**options)
+        return MockParser(**options)  # its keywords follow the config's allow-list and phrases
     if name == "ollama":
         from .ollama import OllamaParser
 

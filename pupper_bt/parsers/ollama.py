@@ -16,7 +16,7 @@ from typing import Any
 from ..clock import Clock
 from ..commands import CommandConfig, load_config
 from ..errors import ParserError
-from ..prompt import load_prompt
+from ..prompt import load_prompt, render_prompt
 from .http_client import HttpJsonClient, HttpReply, check_http_url, error_text, one_line
 
 __all__ = ["OllamaParser", "DEFAULT_OLLAMA_URL", "DEFAULT_OLLAMA_MODEL", "ollama_base_url"]
@@ -68,8 +68,9 @@ class OllamaParser:
         self.model = (model or os.environ.get("OLLAMA_MODEL") or DEFAULT_OLLAMA_MODEL).strip()
         self.endpoint = endpoint
         self.url = f"{self.base_url}/api/{endpoint}"
-        self.prompt = prompt if prompt is not None else load_prompt()
         self.config = config if config is not None else load_config()
+        # The prompt's command list and examples follow the config, as the schema does.
+        self.prompt = render_prompt(prompt if prompt is not None else load_prompt(), self.config)
         self.use_schema = use_schema
         extra = {"clock": clock} if clock is not None else {}
         self.http = HttpJsonClient(

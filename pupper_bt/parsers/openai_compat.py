@@ -17,7 +17,7 @@ from urllib.parse import urlsplit
 from ..clock import Clock
 from ..commands import CommandConfig, load_config
 from ..errors import ParserError
-from ..prompt import load_prompt
+from ..prompt import load_prompt, render_prompt
 from .http_client import HttpJsonClient, HttpReply, check_http_url, error_text, one_line
 
 __all__ = ["OpenAICompatibleParser", "DEFAULT_OPENAI_BASE_URL", "openai_base_url"]
@@ -75,8 +75,9 @@ class OpenAICompatibleParser:
         self.url = f"{self.base_url}/chat/completions"
         self.model = (model or os.environ.get("OPENAI_MODEL") or "").strip() or None
         self._api_key = api_key or os.environ.get("OPENAI_API_KEY") or None
-        self.prompt = prompt if prompt is not None else load_prompt()
         self.config = config if config is not None else load_config()
+        # The prompt's command list and examples follow the config, as the schema does.
+        self.prompt = render_prompt(prompt if prompt is not None else load_prompt(), self.config)
         self.use_schema = use_schema
         # "json_schema" (OpenAI, vLLM, llama.cpp's llama-server) until a server refuses it, then
         # "json_object" with a "schema" key (llama-cpp-python's server).
