@@ -11,15 +11,21 @@
 
 import sys
 
+from _lab import run_safely
 from karel_pupper import KarelPupper
 
 
 def main():
     robot = KarelPupper(mode="mock")
-    for step in (robot.stand, robot.move_forward, robot.turn_left, robot.wave, robot.sit, robot.stop):
-        if not step().ok:
-            return 1
-    return 0
+
+    def body():
+        # A command removed from commands_config.json stops the test here with one line.
+        for step in (robot.stand, robot.move_forward, robot.turn_left, robot.wave, robot.sit, robot.stop):
+            if not step().ok:
+                return 1
+        return 0
+
+    return run_safely(robot, body)
 
 
 if __name__ == "__main__":
