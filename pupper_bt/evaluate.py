@@ -7,7 +7,11 @@ accuracy per parser at the bottom. ``--voice`` adds the spoken table (speech syn
 espeak-ng, or wav files named after the cases); ``--backend ros2`` adds what the ROS 2 simulator did.
 
 A run never invents a result: when a parser cannot answer, its cell says so and the case is not
-counted for that parser.
+counted for that parser. Every table says which parser, model, server URL and backend made it, and
+when. A run in which the model failed never replaces a table: it is written beside it
+(``parser_comparison.incomplete.md``), and when the model failed on every row the exit code is 1.
+``--voice`` also writes ``real_robot.md``, the handout's real-robot table, its last column pre-filled
+with what was sent for the student to correct with what the robot did.
 """
 
 from __future__ import annotations
@@ -22,18 +26,19 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from .backends.mock import MockBackend
-from .clock import FakeClock
+from .clock import FakeClock, wall_time_iso
 from .commands import CommandConfig, load_config
 from .compiler import build_tree, clean_utterance
 from .errors import InputError, PupperError
 from .executive import Executive
 from .parsers import PARSERS, make_parser
 from .parsers.base import Parser
-from .sanitize import Plan, sanitize_commands
+from .sanitize import Plan, answer_items, sanitize_commands
 
 __all__ = [
     "Case", "Answer", "TextRow", "VoiceRow", "load_cases", "ask", "evaluate_text", "evaluate_voice",
-    "text_table", "voice_table", "mock_output", "DEFAULT_CASES", "SPOKEN_CASES", "main",
+    "text_table", "voice_table", "real_robot_table", "run_header", "mock_output", "DEFAULT_CASES",
+    "SPOKEN_CASES", "main",
 ]
 
 DEFAULT_CASES = Path(str(resources.files("pupper_bt") / "data" / "lab_cases.csv"))
@@ -63,6 +68,13 @@ class Answer:
         if self.commands is None:
             return f"({self.error})"
         return ", ".join(self.commands)
+
+    @property
+    def output(self) -> str:
+        """The parser's own answer as the lab's tables write it: ``TURN_LEFT, SIT`` (even from JSON)."""
+        if self.raw is None:
+            return f"({self.error})"
+        return ", ".join(answer_items(self.raw)) or "(empty)"
 
 
 @dataclass(frozen=True)
@@ -122,7 +134,7 @@ def ask(parser: Parser, text: str, *, config: CommandConfig) -> Answer:
         raw = parser.respond(clean_utterance(text))
     except PupperError as exc:
         return Answer(parser.name, None, None, f"{parser.name} failed: {exc}")
-    plan = sanitize_commands(raw, max_commands=config.max_commands)
+    plan = sanitize_commands(raw, config=config)
     return Answer(parser.name, raw, tuple(plan.names))
 
 
@@ -196,7 +208,7 @@ def voice_table(rows: Sequence[VoiceRow]) -> tuple[str, list[list[str]], list[st
     for row in rows:
         validated = ", ".join(row.llm.commands) if row.llm.commands is not None else "STOP (not understood)"
         cells = [row.case.command, row.transcription if row.transcription is not None else "(no transcription)",
-                 row.llm.raw.replace("\n", ", ") if row.llm.raw is not None else f"({row.llm.error})",
+                 row.llm.output,
                  validated, row.mock_output]
         if with_sim:
             cells.append(row.simulator or "")
@@ -241,10 +253,47 @@ def evaluate_voice(
     return rows
 
 
-def _write(out_dir: Path, stem: str, markdown: str, rows: list[list[str]], title: str) -> list[Path]:
+def real_robot_table(voice_rows: Sequence[Sequence[str]]) -> tuple[str, list[list[str]]]:
+    """The handout's real-robot table from the voice table's rows (header first).
+
+    "Real robot behavior" is for the student to fill in while watching the robot; it starts out
+    saying what was sent, so an empty cell never passes for an observation.
+    """
+    header = ["Spoken command", "Transcription", "LLM output", "Validated commands", "Real robot behavior"]
+    if not voice_rows:
+        return "", [header]
+    index = {name: i for i, name in enumerate(voice_rows[0])}
+    body = []
+    for row in voice_rows[1:]:
+        validated = row[index["Validated commands"]]
+        body.append([row[index["Spoken command"]], row[index["Transcription"]], row[index["LLM output"]],
+                     validated, f"sent {validated} (replace with what the robot did)"])
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(_md(c) for c in r) + " |" for r in body]
+    return "\n".join(lines) + "\n", [header, *body]
+
+
+def run_header(llm: Parser, *, backend: str, cases: Path, date: str) -> str:
+    """What made a table: parser, model, server URL, backend, case file and date (markdown list)."""
+    model = getattr(llm, "model", None) or "(none: offline parser)"
+    url = getattr(llm, "url", None) or "(none: runs in-process)"
+    return (f"- Parser: {llm.name} (baseline: mock)\n- Model: {model}\n- Server URL: {url}\n"
+            f"- Backend: {backend}\n- Cases: {cases}\n- Date: {date}\n\n")
+
+
+def _llm_failures(rows: Sequence[TextRow]) -> int:
+    return sum(1 for row in rows if row.llm.commands is None)
+
+
+def _write(out_dir: Path, stem: str, markdown: str, rows: list[list[str]], title: str,
+           header: str = "", incomplete: bool = False) -> list[Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
+    if incomplete:  # never replace a table from a run whose model answered with one that failed
+        stem += ".incomplete"
+        header = ("**Incomplete: the model failed on some or all rows; the previous table, if any, "
+                  "was kept.**\n\n" + header)
     md_path, csv_path = out_dir / f"{stem}.md", out_dir / f"{stem}.csv"
-    md_path.write_text(f"# {title}\n\n{markdown}", encoding="utf-8")
+    md_path.write_text(f"# {title}\n\n{header}{markdown}", encoding="utf-8")
     with csv_path.open("w", newline="", encoding="utf-8") as handle:
         csv.writer(handle).writerows(rows)
     return [md_path, csv_path]
@@ -279,19 +328,35 @@ def main(argv: list[str] | None = None) -> int:
                                      ("url", args.url)) if v is not None}
         llm = make_parser(args.llm, config=config, **options)
         mock = make_parser("mock")
+        header = run_header(llm, backend=args.backend, cases=args.cases, date=wall_time_iso())
         rows = evaluate_text(cases, mock=mock, llm=llm, config=config)
+        failures = _llm_failures(rows)
         markdown, table, accuracy = text_table(rows)
-        written = _write(args.out, "parser_comparison", markdown, table, "Parser comparison")
-        print(markdown)
+        written = _write(args.out, "parser_comparison", markdown, table, "Parser comparison", header,
+                         incomplete=failures > 0)
+        print(header + markdown)
+        if failures == len(rows):
+            print(f"error: {llm.name} failed on every row ({rows[-1].llm.error}); the table was written "
+                  f"beside the old one as {written[0]}", file=sys.stderr)
+            return 1
         if args.voice or args.backend == "ros2":
             from .evaluate_live import run_live_tables  # lazy: speech model, rclpy
 
             for stem, table_md, table_rows, title in run_live_tables(cases, args=args, llm=llm, config=config):
-                written += _write(args.out, stem, table_md, table_rows, title)
+                bad = any(cell.startswith("(") and "failed" in cell for row in table_rows[1:] for cell in row)
+                written += _write(args.out, stem, table_md, table_rows, title, header, incomplete=bad)
                 print(table_md)
+                if stem == "voice_pipeline":
+                    robot_md, robot_rows = real_robot_table(table_rows)
+                    written += _write(args.out, "real_robot", robot_md, robot_rows,
+                                      "Real robot (fill in the last column under supervision)", header,
+                                      incomplete=bad)
     except PupperError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if failures:
+        print(f"warning: {llm.name} failed on {failures} of {len(rows)} rows: wrote the tables beside "
+              "the old ones (*.incomplete.md)", file=sys.stderr)
     print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
     return 0
 
