@@ -6,7 +6,8 @@
 mock prints "[MOCK PUPPER] ..."; sim drives the ROS 2 simulator (start `python -m pupper_bt.sim`
 first) through the ROS 2 bridge; real is the same bridge on the real robot's topics - only under
 instructor supervision, after the simulator works (see README.md). Each method runs one command to
-completion, with its timeout and STOP fallback, using the speeds in commands_config.json.
+completion, with its timeout and STOP fallback, using the speeds in commands_config.json. A
+command that file adds has its method too: LIE_DOWN -> robot.lie_down().
 """
 
 import _pupper_path  # noqa: F401
@@ -24,3 +25,11 @@ class KarelPupper(_KarelPupper):
         if "config" not in options:
             options["config"] = load_lab_config()
         super().__init__(mode, **options)
+
+    def __getattr__(self, name):
+        # robot.lie_down() for a command commands_config.json adds, with no code change for it.
+        config = self.__dict__.get("config")
+        if config is not None and not name.startswith("_") and config.is_enabled(name.upper()):
+            return lambda: self.run([name.upper()])
+        raise AttributeError(f"KarelPupper has no method {name!r} (and commands_config.json no "
+                             f"command {name.upper()})")

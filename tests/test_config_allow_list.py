@@ -192,6 +192,11 @@ def test_lab_scripts_with_lie_down_added(tmp_path):
     assert "Mock parser output: STAND, LIE_DOWN" in result.stdout
     assert "Validated commands: STAND, LIE_DOWN" in result.stdout
     assert "[MOCK PUPPER] lie down" in result.stdout
+    code = "from karel_pupper import KarelPupper; r = KarelPupper(); print(r.lie_down().ok); r.jump()"
+    result = subprocess.run([sys.executable, "-c", code], cwd=copy, capture_output=True, text=True,
+                            timeout=60, env={k: v for k, v in subprocess_env().items() if k != "PYTHONPATH"})
+    assert result.stdout.splitlines() == ["[MOCK PUPPER] lie down", "True"]
+    assert "AttributeError: KarelPupper has no method 'jump'" in result.stderr
 
 
 def test_lab_script_with_a_config_out_of_bounds_is_one_line(tmp_path):

@@ -30,9 +30,15 @@ def test_lab_copy_is_identical_to_the_packaged_prompt():
 
 
 def test_packaged_prompt_names_every_allowed_command_and_the_rules():
-    prompt = load_prompt()
-    for command in Command:
-        assert command.value in prompt
+    from pupper_bt import load_config, render_prompt
+
+    template = load_prompt()
+    assert "{allowed_commands}" in template                 # the command list comes from the config
+    prompt = render_prompt(template, load_config())
+    assert "\n".join(c.value for c in Command) in prompt    # one per line, the lab's order
+    assert "{" + "phrases}" not in prompt and "more than 8 commands" in prompt
+    assert render_prompt(prompt, load_config()) == prompt   # idempotent
+    prompt = template
     for phrase in ("one per line", "STOP", "order"):
         assert phrase in prompt
     assert prompt == prompt.strip()
@@ -103,3 +109,10 @@ def test_bad_prompt_files_give_one_line_errors(tmp_path, make, expected):
 def _write(path, data: bytes):
     path.write_bytes(data)
     return path
+
+
+def test_render_prompt_leaves_a_prompt_without_placeholders_alone():
+    from pupper_bt import load_config, render_prompt
+
+    text = "Answer MOVE_FORWARD or STOP.\n\nUser: go\nCommands:\nMOVE_FORWARD"
+    assert render_prompt(text, load_config()) == text
