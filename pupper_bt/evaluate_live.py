@@ -127,7 +127,7 @@ def _sim_table(cases, llm, config, observer) -> tuple[str, list[list[str]]]:
     for case in cases:
         answer = ask(llm, case.command, config=config)
         commands = answer.commands if answer.commands is not None else ("STOP",)
-        raw = answer.output  # TURN_LEFT, SIT even when the model answered JSON
+        raw = answer.raw.replace("\n", ", ") if answer.raw is not None else f"({answer.error})"
         body.append([case.command, raw, ", ".join(commands), observer.run(commands)])
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
