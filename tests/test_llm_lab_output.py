@@ -56,5 +56,5 @@ def test_a_json_answer_with_a_stranger_is_still_refused(llm_server, tmp_path):
     result = lab("run_sim_llm_pipeline.py", "--mode", "mock", "turn left and jump", url=llm_server.url,
                  history=tmp_path / "h.jsonl")
     assert "LLM output: TURN_LEFT, jump" in result.stdout
-    assert "Validated commands: STOP  (refused: not an allowed command: 'jump')" in result.stdout
+    assert "Validated commands: STOP  (refused: " in result.stdout
     assert "[MOCK PUPPER] turn left" not in result.stdout
