@@ -25,6 +25,18 @@ except ModuleNotFoundError as _exc:
           f"{INSTALL_HINT}", file=sys.stderr)
     raise SystemExit(2) from None
 
+
+def _one_line_errors(kind, value, traceback, _default=sys.excepthook):
+    # The lab is used from `python3 -c "from real_llm import ..."` too: a pupper_bt error that nobody
+    # caught (no server, a bad config) is its one-line message, not a traceback.
+    if isinstance(value, _pupper_bt.PupperError):
+        print(f"error: {value}", file=sys.stderr)
+    else:
+        _default(kind, value, traceback)
+
+
+sys.excepthook = _one_line_errors
+
 CONFIG_PATH = LAB / "commands_config.json"
 if not CONFIG_PATH.exists():
     CONFIG_PATH = _pupper_bt.DEFAULT_CONFIG_PATH

@@ -58,3 +58,16 @@ def test_a_json_answer_with_a_stranger_is_still_refused(llm_server, tmp_path):
     assert "LLM output: TURN_LEFT, jump" in result.stdout
     assert "Validated commands: STOP  (refused: " in result.stdout
     assert "[MOCK PUPPER] turn left" not in result.stdout
+
+
+def test_real_llm_response_without_a_server_is_one_line(tmp_path):
+    from fake_llm_server import free_port
+
+    env = subprocess_env(OLLAMA_URL=f"http://127.0.0.1:{free_port()}/api/generate")
+    env.pop("PYTHONPATH")
+    code = "from real_llm import real_llm_response; print(real_llm_response('Turn left and sit'))"
+    result = subprocess.run([sys.executable, "-c", code], cwd=LAB, env=env, capture_output=True,
+                            text=True, timeout=60, stdin=subprocess.DEVNULL)
+    assert result.returncode == 1 and result.stdout == ""
+    assert result.stderr.count("\n") == 1 and result.stderr.startswith("error: ")
+    assert "connection refused" in result.stderr and "Traceback" not in result.stderr
