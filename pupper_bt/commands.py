@@ -200,6 +200,9 @@ def _check_spec(name: Command, spec: CommandSpec, limits: Limits) -> InitErrorDe
         return _bound(loc + ("kind",), spec.kind,
                       f"{what} high-level: kind must be \"high_level\" (only the four built-in "
                       "motions may move the robot)")
+    if spec.kind == "motion" and spec.high_level is not None:
+        return _bound(loc + ("high_level",), spec.high_level,
+                      "a motion command sends no high-level string: remove high_level")
     if spec.kind != "motion":
         for field in ("linear_x_mps", "angular_z_radps"):
             if getattr(spec, field) != 0.0:
@@ -257,8 +260,14 @@ class CommandConfig(BaseModel):
                 ("commands",), None, "STOP cannot be removed: it is how the robot is always stopped")])
         # Fill in the high-level string from the name (frozen: rebuild the mapping once).
         filled: dict[Command, CommandSpec] = {}
+        said_for: dict[str, Command] = {}
         for name, spec in self.commands.items():
             problem = _check_spec(name, spec, self.limits)
+            for phrase in spec.phrases:
+                other = said_for.setdefault(phrase.lower(), name)
+                if other is not name and problem is None:
+                    problem = _bound(("commands", name.value, "phrases"), phrase,
+                                     f"{phrase!r} is already a phrase of {other}: a phrase names one command")
             if problem is not None:
                 raise ValidationError.from_exception_data(type(self).__name__, [problem])
             if spec.kind != "motion" and spec.high_level is None:

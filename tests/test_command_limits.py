@@ -135,3 +135,13 @@ def test_command_values_for_config_defined_names():
     for bad in ("lie_down", "X", "LIE-DOWN", "A" * 33, ""):
         with pytest.raises(ValueError):
             Command(bad)
+
+
+def test_a_motion_sends_no_high_level_string(tmp_path, data):
+    data["commands"]["MOVE_FORWARD"]["high_level"] = "SIT"
+    refuse(tmp_path, data, r"MOVE_FORWARD\.high_level: a motion command sends no high-level string")
+
+
+def test_a_phrase_names_one_command(tmp_path, data):
+    data["commands"]["SIT"]["phrases"] = ["sit down", "Hold  still"]
+    refuse(tmp_path, data, r"commands\.(SIT|STOP)\.phrases: 'hold still' is already a phrase of (STOP|SIT)")
