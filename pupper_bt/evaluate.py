@@ -328,7 +328,7 @@ def main(argv: list[str] | None = None) -> int:
         options = {k: v for k, v in (("prompt_path", args.prompt_path), ("model", args.model),
                                      ("url", args.url)) if v is not None}
         llm = make_parser(args.llm, config=config, **options)
-        mock = make_parser("mock")
+        mock = make_parser("mock", config=config)  # the baseline spots only what the config allows
         header = run_header(llm, backend=args.backend, cases=args.cases, date=wall_time_iso())
         rows = evaluate_text(cases, mock=mock, llm=llm, config=config)
         failures = _llm_failures(rows)
