@@ -139,7 +139,7 @@ class LanguageToTree:
                             stage=self.parser.name, reading=None)
         if self.guard is None:  # measuring a parser on its own: nothing is verified
             raw = self.parser.respond(text)
-            plan = sanitize_commands(raw, max_commands=self.config.max_commands)
+            plan = sanitize_commands(raw, config=self.config)
             return Decision(raw=raw, plan=plan, verified=False, stage=self.parser.name,
                             reading=None)
         decision = self.guard.decide(text, self.parser)

@@ -85,7 +85,7 @@ class SafetyGuard:
 
     def __init__(self, *, config: CommandConfig | None = None) -> None:
         self._rules = RuleParser(config=config)
-        self._max_commands = self._rules.max_commands
+        self._config = config  # None: the packaged commands_config.json
 
     def assess(self, text: str) -> RuleResult:
         return self._rules.parse(text)
@@ -124,13 +124,13 @@ class SafetyGuard:
     def _rules_decision(self, reading: RuleResult) -> Decision:
         raw = "\n".join(reading.names)
         plan = Plan.stop(reading.reason) if reading.refused else \
-            sanitize_commands(raw, max_commands=self._max_commands)
+            sanitize_commands(raw, config=self._config)
         return Decision(raw=raw, plan=plan, verified=reading.verified, stage="rules",
                         reading=reading)
 
     def _model_decision(self, text: str, reading: RuleResult, model: Parser) -> Decision:
         raw = model.respond(text)
-        answer = sanitize_commands(raw, max_commands=self._max_commands)
+        answer = sanitize_commands(raw, config=self._config)
         model_plan = tuple(answer.names) if not answer.refused else None
         make = dict(raw=raw, stage=model.name, reading=reading, model_plan=model_plan)
         vetoed = self.veto(reading)
