@@ -207,3 +207,13 @@ def test_lab_script_with_a_config_out_of_bounds_is_one_line(tmp_path):
     result = run_lab(copy, "run_mock_pipeline.py", "move forward")
     assert result.returncode == 2 and "[MOCK PUPPER]" not in result.stdout
     assert result.stderr.count("\n") == 1 and "MOVE_FORWARD.linear_x_mps" in result.stderr
+
+
+def test_the_rule_parser_reads_a_config_commands_phrases(lie_down):
+    from pupper_bt import RuleParser
+
+    parser = RuleParser(config=lie_down)
+    result = parser.parse("please stand up, then lie down")
+    assert result.names == ["STAND", "LIE_DOWN"] and result.verified
+    assert parser.parse("get down twice").names == ["LIE_DOWN", "LIE_DOWN"]
+    assert RuleParser().parse("lie down").names == ["STOP"]      # the packaged config has none

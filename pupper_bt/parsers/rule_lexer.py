@@ -183,7 +183,8 @@ def _number(token: str) -> int | None:
     return int(digits) if len(digits) <= 7 else V.HUGE
 
 
-def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands: int) -> list[Ev]:
+def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands: int,
+                lexicon: dict = V.LEXICON) -> list[Ev]:
     """Longest-phrase matching, left to right; global problems (unsafe, injection, unbounded)."""
     events: list[Ev] = []
     i, n = 0, len(tokens)
@@ -209,7 +210,7 @@ def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands
             events += [Ev(V.ACT, ("STOP",), f"{tok} {nxt}"), Ev(V.NEG, None, "")]
             i += 2
             continue
-        for phrase, entry in V.LEXICON.get(tok, ()):
+        for phrase, entry in lexicon.get(tok, ()):
             if entry.kind == V.SKIP and tok in ("left", "right") and events \
                     and events[-1].kind in (V.MOVE, V.TURN):
                 continue  # "turn right now": after a verb, "right" is the direction

@@ -163,6 +163,12 @@ class RuleParser:
         if max_commands is None:
             max_commands = config.max_commands if config is not None else DEFAULT_MAX_COMMANDS
         self.max_commands = int(max_commands)
+        # Commands a config adds (a LIE_DOWN posture) are read from their phrases; a built-in the
+        # config removes is still read, and refused at the sanitize gate as disabled.
+        added = {} if config is None else {
+            command.value: config.spec(command).phrases for command in config.enabled
+            if not command.builtin and config.spec(command).phrases}
+        self._lexicon = V.build_lexicon(commands=added)[0] if added else V.LEXICON
 
     def __repr__(self) -> str:
         return f"RuleParser(max_commands={self.max_commands})"
@@ -202,7 +208,7 @@ class RuleParser:
         tokens, corrections = prepare(tokens, V.MOTION_VERBS)
         corrections = {**spelled, **corrections}
         problems: list[tuple[str, str]] = []
-        events = read_events(tokens, problems, self.max_commands)
+        events = read_events(tokens, problems, self.max_commands, self._lexicon)
         problems += window_checks(tokens)
         result = self._plan(sentences(events), problems, _unknown_words(events))
         if corrections:

@@ -375,12 +375,19 @@ HARMLESS = frozenset({
 
 def build_lexicon(
     table: tuple[tuple[str, object, str], ...] = _TABLE,
+    *,
+    commands: Mapping[str, tuple[str, ...]] | None = None,
 ) -> tuple[dict[str, tuple[tuple[tuple[str, ...], Entry], ...]], int]:
     """(first token -> phrases starting with it, longest first; the longest phrase's length).
 
     Raises ValueError if a phrase is listed twice, so a clash is found at import, not at runtime.
+    ``commands`` adds the phrases of commands a config defines ({"LIE_DOWN": ("lie down", ...)}):
+    they replace what the table says of the same phrase ("lie down" is otherwise a trick the
+    robot cannot do), so a config command needs no code.
     """
     seen: dict[tuple[str, ...], Entry] = {}
+    added = {tuple(phrase.lower().replace("'", "").split()): Entry(ACT, (name,))
+             for name, phrases in (commands or {}).items() for phrase in phrases if phrase.split()}
     for kind, value, spec in table:
         if kind == ACT:
             wrong = [name for name in value if name not in COMMAND_NAMES]  # type: ignore[union-attr]
@@ -392,6 +399,7 @@ def build_lexicon(
             if tokens in seen and seen[tokens] != entry:
                 raise ValueError(f"phrase {phrase!r} listed as {seen[tokens]} and as {entry}")
             seen[tokens] = entry
+    seen.update(added)
     by_first: dict[str, list[tuple[tuple[str, ...], Entry]]] = {}
     for tokens, entry in seen.items():
         by_first.setdefault(tokens[0], []).append((tokens, entry))
