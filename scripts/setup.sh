@@ -2,7 +2,7 @@
 # Set up everything pupper_bt needs, idempotently: Debian packages, a virtualenv in .venv, the
 # package with its extras. `make demo` runs it with "core", `make test` with "all".
 #   bash scripts/setup.sh core   # the library and CLI (py_trees, pydantic, requests, numpy)
-#   bash scripts/setup.sh all    # + voice, ROS 2, local LLM and test dependencies
+#   bash scripts/setup.sh all    # + voice, ROS 2, local LLM, web console and test dependencies
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -15,7 +15,8 @@ esac
 
 say() { echo "[setup] $*" >&2; }
 
-# --- Debian packages: Graphviz (pictures), espeak-ng + sox (test speech), PortAudio (microphone).
+# --- Debian packages: Graphviz (pictures), espeak-ng + sox (test speech), PortAudio (microphone),
+# chromium (browser tests of the web console).
 need_apt=()
 command -v dot >/dev/null 2>&1 || need_apt+=(graphviz)
 if [ "$level" = all ]; then
@@ -25,6 +26,8 @@ if [ "$level" = all ]; then
   command -v cmake >/dev/null 2>&1 || need_apt+=(cmake)
   command -v g++ >/dev/null 2>&1 || need_apt+=(build-essential)
   case "$(ldconfig -p 2>/dev/null)" in *libportaudio.so.2*) ;; *) need_apt+=(libportaudio2) ;; esac
+  # The web console's browser tests drive Debian's chromium (Playwright's own download does not work).
+  command -v chromium >/dev/null 2>&1 || need_apt+=(chromium)
 fi
 if [ ${#need_apt[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ]; then sudo=""; elif command -v sudo >/dev/null 2>&1; then sudo="sudo"; else
