@@ -203,20 +203,27 @@ def create_app(
                 "controller": room.controller is not None, "pages": len(room.clients)}
 
     async def ticker() -> None:
-        """One loop for frames and the dead-man check, at ``frame_hz``."""
+        """One loop for frames and the dead-man check, at ``frame_hz`` on absolute deadlines
+        (the event loop's own monotonic clock), so the rate does not drift with the work done."""
         period = 1.0 / limits.frame_hz
+        loop = asyncio.get_running_loop()
+        next_s = loop.time()
         for seq in itertools.count():
             latest["frame"] = frame(seq)
+            woken, latest["event"] = latest["event"], asyncio.Event()
+            woken.set()
             if session.running:
                 controller = room.clients.get(room.controller or "")
                 if controller is None:
                     session.request_stop("dead-man stop: no page controls the robot")
                 elif clock.now() - controller.last_seen_s > limits.deadman_s:
                     session.request_stop("dead-man stop: the controlling page stopped answering")
-            await asyncio.sleep(period)
+            next_s += period
+            await asyncio.sleep(max(0.0, next_s - loop.time()))
 
     async def lifespan(app):
         session.open()
+        latest["event"] = asyncio.Event()
         task = asyncio.create_task(ticker())
         try:
             yield
@@ -316,13 +323,9 @@ def create_app(
                             "controller": room.controller == client.id, "info": info})
 
         async def sender() -> None:
-            sent = -1
             while True:
-                current = latest["frame"]
-                if current is not None and current["seq"] != sent:
-                    sent = current["seq"]
-                    await ws.send_json({**current, "you_control": room.controller == client.id})
-                await asyncio.sleep(1.0 / limits.frame_hz / 2)
+                await latest["event"].wait()   # woken by the ticker for every new frame
+                await ws.send_json({**latest["frame"], "you_control": room.controller == client.id})
 
         sending = asyncio.create_task(sender())
         try:

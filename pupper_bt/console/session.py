@@ -295,7 +295,7 @@ class ConsoleSession:
             raise ConsoleError(f"no utterance number {index} in this session's history", status_code=404)
         record = records[index]
         plan = sanitize_commands(list(record["commands"]))
-        if not record["commands"] or plan.refused:
+        if record["status"] == "REFUSED" or not record["commands"] or plan.refused:
             raise ConsoleError("that utterance has no plan that can run: say it again instead",
                                status_code=400)
         turn = Turn("replay", record.get("text"), plan, parser="replay",

@@ -216,3 +216,28 @@ def test_a_non_local_bind_needs_the_printed_token(browser, tmp_path):
         context.close()
     finally:
         server.close()
+
+
+def test_a_controlling_page_that_goes_offline_is_a_dead_man_stop(browser, console_server):
+    context = browser.new_context()
+    page = context.new_page()
+    try:
+        page.goto(console_server.url)
+        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        _plan(page, "move forward and move forward and move forward and move forward")
+        page.click("#run")
+        page.wait_for_function("document.querySelector('#current').textContent === 'MOVE_FORWARD'",
+                               timeout=WAIT_MS)
+        before = len(console_server.records())
+        context.set_offline(True)   # Wi-Fi lost: the heartbeat stops
+        for _ in range(200):
+            if len(console_server.records()) > before:
+                break
+            page.wait_for_timeout(50)
+        record = console_server.records()[-1]
+        assert record["status"] == "PREEMPTED", record
+        assert record["console"]["stopped_by"].startswith("dead-man stop")
+        assert record["events"].count("move forward") < 4 and record["events"][-1] == "stop"
+    finally:
+        context.close()
+        _wait_for_no_controller(console_server)

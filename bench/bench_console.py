@@ -1,0 +1,218 @@
+"""Web console latencies, measured through a real page in Debian's chromium.
+
+Run: .venv/bin/python bench/bench_console.py [--trials N]   (needs the ``console`` extra and
+chromium; about 30 s for N=10)
+
+Serves the console in this process (uvicorn in a thread, the in-process simulator paced on the
+wall clock, the rule parser) so that the browser's actions and the backend's calls are timed on
+one MonotonicClock. Per trial:
+
+* STOP:      the page's STOP handler running (a click on the button, or Escape, alternately)
+             while a MOVE_FORWARD runs -> ``backend.stop()`` is called. The page sends STOP over
+             its WebSocket; the executive is woken at once and cancels the command. The page's
+             timestamp is placed on this process's clock by a round-trip offset estimate (its
+             error is printed). Also shown from the moment Playwright's ``click()`` was called,
+             which adds Playwright's own input dispatch (tens of ms). Target: under 100 ms median.
+* Run:       the page's Run handler -> the backend starts the first command (``backend.start``),
+             and -> the page draws a moved pose (both on the page's clock).
+* dead-man:  closing the controlling page mid-run -> ``backend.stop()``. Promise: under 0.5 s.
+* frames:    live-view frames the page received per second, while idle and while running.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import shutil
+import statistics
+import sys
+import threading
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+import uvicorn  # noqa: E402
+from playwright.sync_api import sync_playwright  # noqa: E402
+
+from pupper_bt.backends.sim import SimBackend  # noqa: E402
+from pupper_bt.clock import MonotonicClock  # noqa: E402
+from pupper_bt.console import ConsoleRobot, ConsoleSession, LockedBackend  # noqa: E402
+from pupper_bt.console.__main__ import _bind  # noqa: E402
+from pupper_bt.console.app import ConsoleLimits, create_app  # noqa: E402
+from pupper_bt.parsers.rules import RuleParser  # noqa: E402
+from pupper_bt.pipeline import Pipeline  # noqa: E402
+
+LONG_PLAN = "move forward and move forward and move forward and move forward"
+WAIT_MS = 15_000
+
+
+class TimedSim(SimBackend):
+    """The in-process simulator, noting when start() and stop() are called."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__(**kwargs)
+        self.starts: list[float] = []
+        self.stops: list[float] = []
+
+    def start(self, command, spec=None) -> None:
+        self.starts.append(self._clock.now())
+        super().start(command, spec)
+
+    def stop(self) -> None:
+        self.stops.append(self._clock.now())
+        super().stop()
+
+
+def serve(clock: MonotonicClock) -> tuple[TimedSim, str, uvicorn.Server, threading.Thread]:
+    sim = TimedSim(clock=clock)
+    robot = ConsoleRobot(backend=LockedBackend(sim), clock=clock)
+    session = ConsoleSession(pipeline=Pipeline(parser=RuleParser(), robot=robot, history=False), clock=clock)
+    limits = ConsoleLimits()
+    sock = _bind("127.0.0.1", 0)
+    server = uvicorn.Server(uvicorn.Config(create_app(session, limits=limits, info={"backend": "sim"}),
+                                           log_level="warning", lifespan="on"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    while not server.started:
+        clock.sleep(0.01)
+    return sim, f"http://127.0.0.1:{sock.getsockname()[1]}/", server, thread
+
+
+def open_page(browser, url: str):
+    page = browser.new_page()
+    page.goto(url)
+    page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+    return page
+
+
+def start_long_plan(page) -> None:
+    page.fill("#text", LONG_PLAN)
+    page.click("#plan")
+    page.wait_for_function("!document.querySelector('#run').disabled", timeout=WAIT_MS)
+    page.click("#run")
+    page.wait_for_function("document.querySelector('#current').textContent === 'MOVE_FORWARD'",
+                           timeout=WAIT_MS)
+
+
+def wait_for(predicate, clock: MonotonicClock, timeout_s: float = 5.0) -> None:
+    deadline = clock.now() + timeout_s
+    while not predicate():
+        if clock.now() > deadline:
+            raise RuntimeError("timed out waiting for the backend")
+        clock.sleep(0.001)
+
+
+def summary(name: str, values_ms: list[float]) -> dict:
+    values = sorted(values_ms)
+    result = {"n": len(values), "median_ms": statistics.median(values), "max_ms": values[-1],
+              "p90_ms": values[min(len(values) - 1, int(0.9 * len(values)))]}
+    print(f"{name:<40} median {result['median_ms']:6.1f} ms   p90 {result['p90_ms']:6.1f} ms   "
+          f"max {result['max_ms']:6.1f} ms   (n={result['n']})")
+    return result
+
+
+def page_clock(page, clock: MonotonicClock) -> tuple[float, float]:
+    """(offset_s, uncertainty_s): page performance.now()/1000 - offset_s = our clock.now().
+
+    Taken from the quickest of 20 round trips, so an event the page timestamps (the STOP click
+    handler running) can be placed on this process's clock to within ``uncertainty_s``."""
+    best = None
+    for _ in range(20):
+        before = clock.now()
+        page_s = page.evaluate("performance.now()") / 1000.0
+        after = clock.now()
+        if best is None or after - before < best[1] * 2:
+            best = (page_s - (before + after) / 2, (after - before) / 2)
+    return best
+
+
+def frames_per_s(page, clock: MonotonicClock, seconds: float) -> float:
+    first = page.evaluate("[window.consoleStats.frames, performance.now()]")
+    clock.sleep(seconds)
+    last = page.evaluate("[window.consoleStats.frames, performance.now()]")
+    return (last[0] - first[0]) * 1000.0 / (last[1] - first[1])
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--trials", type=int, default=10)
+    p.add_argument("--json", action="store_true", help="also print the results as one JSON object")
+    args = p.parse_args()
+    logging.getLogger("pupper_bt").setLevel(logging.ERROR)  # each pre-emption logs a warning
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        print("error: Debian's chromium is needed: apt-get install chromium", file=sys.stderr)
+        return 2
+    clock = MonotonicClock()
+    sim, url, server, thread = serve(clock)
+    results: dict = {}
+    try:
+        with sync_playwright() as playwright:
+            browser = playwright.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+            page = open_page(browser, url)
+            idle_fps = frames_per_s(page, clock, 2.0)
+
+            offset_s, uncertainty_s = page_clock(page, clock)
+            stop_ms, run_ms, moved_ms, running_fps, click_ms = [], [], [], [], []
+            for trial in range(args.trials):
+                page.fill("#text", LONG_PLAN)
+                page.click("#plan")
+                page.wait_for_function("!document.querySelector('#run').disabled", timeout=WAIT_MS)
+                starts = len(sim.starts)
+                page.click("#run")
+                wait_for(lambda: len(sim.starts) > starts, clock)
+                pressed_s = page.evaluate("window.consoleStats.runPressedAt") / 1000.0 - offset_s
+                run_ms.append((sim.starts[starts] - pressed_s) * 1000)
+                page.wait_for_function("window.consoleStats.firstMotionAt !== null", timeout=WAIT_MS)
+                moved_ms.append(page.evaluate(
+                    "window.consoleStats.firstMotionAt - window.consoleStats.runPressedAt"))
+                if trial == 0:
+                    running_fps.append(frames_per_s(page, clock, 2.0))
+                page.wait_for_timeout(200)
+                stops = len(sim.stops)
+                called = clock.now()
+                if trial % 2:
+                    page.keyboard.press("Escape")
+                else:
+                    page.click("#stop")
+                wait_for(lambda: len(sim.stops) > stops, clock)
+                pressed_s = page.evaluate("window.consoleStats.stopSentAt") / 1000.0 - offset_s
+                stop_ms.append((sim.stops[stops] - pressed_s) * 1000)
+                click_ms.append((sim.stops[stops] - called) * 1000)
+                page.wait_for_function(
+                    "document.querySelector('#run-status').textContent === 'PREEMPTED'", timeout=WAIT_MS)
+            page.close()
+
+            deadman_ms = []
+            for _ in range(max(3, args.trials // 3)):
+                page = open_page(browser, url)
+                start_long_plan(page)
+                stops = len(sim.stops)
+                pressed = clock.now()
+                page.close()
+                wait_for(lambda: len(sim.stops) > stops, clock)
+                deadman_ms.append((sim.stops[stops] - pressed) * 1000)
+                clock.sleep(0.3)  # the server notices the page is gone before the next one opens
+            browser.close()
+        print(f"console bench, {args.trials} trials, sim backend in real time, rule parser, chromium")
+        print(f"(page events placed on this clock to within {uncertainty_s * 1000:.1f} ms)")
+        results["stop"] = summary("STOP pressed in page -> backend.stop()", stop_ms)
+        results["stop_playwright"] = summary("  same, from Playwright's click() call", click_ms)
+        results["run"] = summary("Run pressed in page -> backend.start()", run_ms)
+        results["moved"] = summary("Run pressed in page -> moved pose drawn", moved_ms)
+        results["deadman"] = summary("page closed mid-run -> backend.stop()", deadman_ms)
+        results["fps"] = {"idle": round(idle_fps, 1), "running": round(running_fps[0], 1)}
+        print(f"{'live view frames per second':<40} idle {idle_fps:5.1f}   running {running_fps[0]:5.1f}"
+              f"   (server sends {ConsoleLimits().frame_hz:g})")
+        if args.json:
+            print(json.dumps(results))
+    finally:
+        server.should_exit = True
+        thread.join(timeout=10)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
