@@ -8,10 +8,9 @@ robot was told. Timings (STOP latency, frame rate) are measured in bench/bench_c
 from __future__ import annotations
 
 import json
+import os
 import urllib.error
 import urllib.request
-from pathlib import Path
-
 import pytest
 
 from tests.conftest import ROOT
@@ -57,7 +56,7 @@ def _status(page, expected: str) -> None:
                            timeout=WAIT_MS)
 
 
-def test_typed_command_shows_the_plan_runs_on_run_and_draws_the_trail(page, console_server):
+def test_typed_command_shows_the_plan_runs_on_run_and_draws_the_trail(page, console_server, tmp_path):
     _plan(page, "walk forward, then turn left and sit")
     assert page.inner_text("#commands") == "MOVE_FORWARD, TURN_LEFT, SIT"
     assert page.inner_text("#transcript") == "typed: “walk forward, then turn left and sit”"
@@ -78,7 +77,12 @@ def test_typed_command_shows_the_plan_runs_on_run_and_draws_the_trail(page, cons
     # The README's screenshot: the walk drawn, the turn running.
     page.wait_for_function("document.querySelector('#current').textContent === 'TURN_LEFT'",
                            timeout=WAIT_MS)
-    page.screenshot(path=str(ROOT / "docs" / "console.png"))
+    shot = page.screenshot(path=str(tmp_path / "console.png"))
+    assert shot[:8] == b"\x89PNG\r\n\x1a\n" and len(shot) > 10_000
+    readme_image = ROOT / "docs" / "console.png"
+    if os.environ.get("PUPPER_BT_UPDATE_SCREENSHOT") or not readme_image.exists():
+        readme_image.parent.mkdir(exist_ok=True)
+        readme_image.write_bytes(shot)   # the README's picture (committed; not rewritten every run)
     _status(page, "SUCCESS")
     trail = float(page.inner_text("#trail-length")) - trail_before
     assert 0.15 <= trail <= 0.25, trail       # 1 s at 0.2 m/s; turning on the spot adds nothing
