@@ -9,6 +9,7 @@ Exit codes: 0 stopped with Ctrl+C (the robot was stopped first); 2 bad usage or 
 from __future__ import annotations
 
 import argparse
+import inspect
 import logging
 import secrets
 import socket
@@ -89,7 +90,7 @@ def build_session(args: argparse.Namespace) -> tuple[ConsoleSession, dict]:
         transcriber = Transcriber(model=args.whisper_model, config=config)
     pipeline_options: dict[str, Any] = {}
     session_holder: list[ConsoleSession] = []
-    if "confirm" in Pipeline.__init__.__code__.co_varnames:  # the lead's confirmation hook, once it lands
+    if "confirm" in inspect.signature(Pipeline).parameters:  # the lead's confirmation hook, once it lands
         pipeline_options["confirm"] = lambda turn: session_holder[0].confirm(turn)
     pipeline = Pipeline(parser=parser, robot=robot, transcriber=transcriber,
                         history=False if args.no_history else args.history, **pipeline_options)

@@ -20,12 +20,12 @@ from tests.conftest import ROOT, subprocess_env
 class ConsoleServer:
     """One console process; ``url`` is what it printed, ``history`` its utterance log."""
 
-    def __init__(self, *args: str, history: Path) -> None:
+    def __init__(self, *args: str, history: Path, env: dict[str, str] | None = None) -> None:
         self.history = history
         self.process = subprocess.Popen(
             [sys.executable, "-m", "pupper_bt.console", "--port", "0", *args],
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL, text=True,
-            cwd=ROOT, env=subprocess_env(PUPPER_BT_HISTORY=str(history)))
+            cwd=ROOT, env=subprocess_env(PUPPER_BT_HISTORY=str(history), **(env or {})))
         lines: queue.Queue[str] = queue.Queue()
         threading.Thread(target=lambda: [lines.put(l) for l in self.process.stdout], daemon=True).start()
         self.stderr: list[str] = []

@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
+import threading
 import urllib.error
 import urllib.request
 import pytest
 
-from tests.conftest import ROOT
+from tests.conftest import ROOT, subprocess_env
 
 from tests.console.conftest import ConsoleServer
 
@@ -245,3 +248,39 @@ def test_a_controlling_page_that_goes_offline_is_a_dead_man_stop(browser, consol
     finally:
         context.close()
         _wait_for_no_controller(console_server)
+
+
+def test_the_live_view_follows_the_ros2_simulator(browser, tmp_path):
+    pytest.importorskip("rclpy", reason="pip install 'pupper_bt[ros2]'")
+    # A private domain (the ROS 2 integration tests use 1..100) with localhost-only discovery.
+    env = {"ROS_DOMAIN_ID": str(150 + os.getpid() % 80), "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+           "PYTHONUNBUFFERED": "1"}
+    sim = subprocess.Popen([sys.executable, "-m", "pupper_bt.sim", "--rate", "50"], cwd=ROOT,
+                           env=subprocess_env(**env), stdin=subprocess.DEVNULL,
+                           stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    server = None
+    try:
+        # Start the console once the simulator listens (the console waits only 5 s for it).
+        assert "simulator started" in sim.stdout.readline()
+        threading.Thread(target=sim.stdout.read, daemon=True).start()  # keep its pipe drained
+        server = ConsoleServer("--backend", "ros2", "--parser", "rules", "--no-voice",
+                               history=tmp_path / "history.jsonl", env=env)
+        context = browser.new_context()
+        page = context.new_page()
+        page.goto(server.url)
+        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        page.wait_for_function("/STAND$/.test(document.querySelector('#pose').textContent)",
+                               timeout=WAIT_MS)   # the simulator's own report, over DDS
+        _plan(page, "walk forward and sit")
+        page.click("#run")
+        _status(page, "SUCCESS")
+        page.wait_for_function("/SIT$/.test(document.querySelector('#pose').textContent)",
+                               timeout=WAIT_MS)
+        assert 0.15 <= float(page.inner_text("#trail-length")) <= 0.25
+        assert server.records()[-1]["events"] == ["move forward", "sit"]
+        context.close()
+    finally:
+        if server is not None:
+            server.close()
+        sim.terminate()
+        sim.wait(timeout=10)
