@@ -17,9 +17,11 @@ import itertools
 import json
 import logging
 import secrets
+from http.cookies import SimpleCookie
 from dataclasses import dataclass
 from importlib import resources
 from typing import Any
+from urllib.parse import parse_qs, urlsplit
 
 from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
@@ -65,9 +67,6 @@ class _Guard:
     def _token_ok(self, scope: Scope) -> bool:
         if self.token is None:
             return True
-        from urllib.parse import parse_qs
-
-        from http.cookies import SimpleCookie
 
         query = parse_qs(scope.get("query_string", b"").decode("latin-1"))
         given = [(query.get("token") or [""])[0]]
@@ -85,9 +84,32 @@ class _Guard:
         expected = self.token.encode()
         return any(secrets.compare_digest(g.encode(), expected) for g in given if g)
 
+    def _foreign(self, scope: Scope) -> str | None:
+        """Why this request comes from somewhere it should not, or None.
+
+        Another web site open in the same browser may send requests to 127.0.0.1 (and open
+        WebSockets, which browsers let cross origins): the page's Origin must be this console.
+        Without a token, the Host must be a loopback name too (a DNS-rebinding site uses its own)."""
+        headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope.get("headers", [])}
+        host = headers.get("host", "")
+        origin = headers.get("origin")
+        if origin is not None and origin != "null" and urlsplit(origin).netloc != host:
+            return f"requests from {origin} are not allowed: open the console's own page"
+        if self.token is None:
+            name = urlsplit(f"//{host}").hostname or ""
+            if name not in ("127.0.0.1", "localhost", "::1"):
+                return f"this console answers only to 127.0.0.1, not to {host!r}: open http://127.0.0.1:PORT/"
+        return None
+
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] not in ("http", "websocket"):
             return await self.app(scope, receive, send)
+        foreign = self._foreign(scope)
+        if foreign is not None:
+            if scope["type"] == "websocket":
+                await send({"type": "websocket.close", "code": 4403})
+                return
+            return await _error(403, foreign)(scope, receive, send)
         if not self._token_ok(scope):
             if scope["type"] == "websocket":
                 await send({"type": "websocket.close", "code": 4403})
@@ -209,15 +231,18 @@ def create_app(
         loop = asyncio.get_running_loop()
         next_s = loop.time()
         for seq in itertools.count():
-            latest["frame"] = frame(seq)
-            woken, latest["event"] = latest["event"], asyncio.Event()
-            woken.set()
-            if session.running:
-                controller = room.clients.get(room.controller or "")
-                if controller is None:
-                    session.request_stop("dead-man stop: no page controls the robot")
-                elif clock.now() - controller.last_seen_s > limits.deadman_s:
-                    session.request_stop("dead-man stop: the controlling page stopped answering")
+            try:
+                latest["frame"] = frame(seq)
+                woken, latest["event"] = latest["event"], asyncio.Event()
+                woken.set()
+                if session.running:
+                    controller = room.clients.get(room.controller or "")
+                    if controller is None:
+                        session.request_stop("dead-man stop: no page controls the robot")
+                    elif clock.now() - controller.last_seen_s > limits.deadman_s:
+                        session.request_stop("dead-man stop: the controlling page stopped answering")
+            except Exception:  # this loop is the dead-man watchdog: it must outlive any bug
+                log.exception("console: live-view tick failed")
             next_s += period
             await asyncio.sleep(max(0.0, next_s - loop.time()))
 
@@ -344,6 +369,8 @@ def create_app(
                     room.controller = client.id
         except WebSocketDisconnect:
             pass
+        except (KeyError, RuntimeError):  # a binary frame, or a socket torn down under us
+            log.info("console: page %s sent something unusable, dropping it", client.id)
         finally:
             sending.cancel()
             if room.leave(client) and session.running:

@@ -17,6 +17,8 @@ from pupper_bt.console.__main__ import needs_token  # noqa: E402
 from pupper_bt.console.app import ConsoleLimits, create_app  # noqa: E402
 from pupper_bt.pipeline import Pipeline, Turn  # noqa: E402
 
+LOCAL = "http://127.0.0.1:8080"  # the Host the console answers to without a token
+
 
 @pytest.fixture
 def session(tmp_path):
@@ -56,7 +58,7 @@ def test_without_the_token_every_request_is_refused_with_how_to_fix_it(session):
 
 def test_oversized_or_wrong_uploads_get_one_clear_line(session):
     limits = ConsoleLimits(max_body_bytes=100, max_audio_bytes=1000)
-    with TestClient(create_app(session, limits=limits)) as client:
+    with TestClient(create_app(session, limits=limits), base_url=LOCAL) as client:
         big = client.post("/api/plan", content=json.dumps({"text": "x" * 200}))
         assert big.status_code == 413 and "send one short command" in big.json()["error"]
         clip = client.post("/api/audio", content=b"\0" * 2000, headers={"Content-Type": "audio/webm"})
@@ -64,8 +66,8 @@ def test_oversized_or_wrong_uploads_get_one_clear_line(session):
 
 
 def test_the_first_page_controls_the_others_watch(session):
-    with TestClient(create_app(session)) as client:
-        with client.websocket_connect("/ws") as first, client.websocket_connect("/ws") as second:
+    with TestClient(create_app(session), base_url=LOCAL) as client:
+        with client.websocket_connect(LOCAL.replace("http", "ws") + "/ws") as first, client.websocket_connect(LOCAL.replace("http", "ws") + "/ws") as second:
             hello_1, hello_2 = first.receive_json(), second.receive_json()
             assert hello_1["controller"] is True and hello_2["controller"] is False
             watcher = client.post("/api/plan", json={"text": "sit"},
@@ -133,3 +135,17 @@ def test_plans_never_run_are_logged_when_the_console_closes(session):
 def test_stop_with_nothing_running_still_stops_the_robot(session):
     assert session.request_stop() is False
     assert session.robot.backend.events == ("stop",)
+
+
+def test_other_web_sites_and_other_host_names_are_refused(session):
+    with TestClient(create_app(session), base_url=LOCAL) as client:
+        assert client.get("/api/state").status_code == 200
+        foreign = client.post("/api/stop", json={}, headers={"Origin": "http://evil.example"})
+        assert foreign.status_code == 403 and "not allowed" in foreign.json()["error"]
+        rebound = client.get("/api/state", headers={"Host": "evil.example:8080"})
+        assert rebound.status_code == 403 and "only to 127.0.0.1" in rebound.json()["error"]
+        with pytest.raises(Exception):
+            with client.websocket_connect(LOCAL.replace("http", "ws") + "/ws", headers={"Origin": "http://evil.example"}) as ws:
+                ws.receive_json()
+        same = client.post("/api/stop", json={}, headers={"Origin": "http://127.0.0.1:8080"})
+        assert same.status_code == 200

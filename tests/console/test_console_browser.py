@@ -55,8 +55,12 @@ def _plan(page, text: str) -> None:
 
 
 def _status(page, expected: str) -> None:
-    page.wait_for_function(f"document.querySelector('#run-status').textContent === '{expected}'",
-                           timeout=WAIT_MS)
+    """Wait until the run of the plan on show has ``expected`` status (a new page first shows the
+    robot's previous run)."""
+    page.wait_for_function(
+        f"document.querySelector('#run-status').textContent === '{expected}' && "
+        "document.querySelector('#run-status').dataset.turn === "
+        "document.querySelector('#commands').dataset.turn", timeout=WAIT_MS)
 
 
 def test_typed_command_shows_the_plan_runs_on_run_and_draws_the_trail(page, console_server, tmp_path):
@@ -161,7 +165,8 @@ def test_closing_the_controlling_page_is_a_dead_man_stop(browser, console_server
         watcher.wait_for_function(
             "document.querySelector('#current').textContent === 'MOVE_FORWARD'", timeout=WAIT_MS)
         controller.close()
-        _status(watcher, "PREEMPTED")
+        watcher.wait_for_function(   # the watcher shows no plan of its own, only the robot's run
+            "document.querySelector('#run-status').textContent === 'PREEMPTED'", timeout=WAIT_MS)
         assert "dead-man" in watcher.inner_text("#run-reason")
         record = console_server.records()[-1]
         assert record["status"] == "PREEMPTED" and record["events"][-1] == "stop"

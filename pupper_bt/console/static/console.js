@@ -116,6 +116,7 @@
     if (!run) return;
     const status = run.status;
     $("run-status").textContent = status;
+    $("run-status").dataset.turn = run.turn_id;  // which plan this status is about
     $("run-status").className = "status-" + status;
     $("run-reason").textContent = run.reason ? `(${run.reason})` : "";
     $("current").textContent = run.command || "–";
@@ -178,6 +179,7 @@
   // ---- planning and running ------------------------------------------------------------------
   function showPlan(p) {
     state.plan = p;
+    $("commands").dataset.turn = p.turn_id;
     const tr = p.transcript;
     $("transcript").textContent = tr ? `“${tr.text}” (confidence ${Number(tr.confidence).toFixed(2)})`
                                      : (p.text != null ? `typed: “${p.text}”` : "–");
