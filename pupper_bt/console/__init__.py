@@ -4,13 +4,15 @@ Type or speak a command in the browser, see the transcript, the parser's answer,
 plan and its behaviour tree, press Run (or let verified plans run at once), watch the simulated
 Pupper move on a live canvas, and stop it with the STOP button or Escape.
 
-:mod:`.session` holds the state and runs plans in a worker thread (no web framework);
+:mod:`.session` holds the state and runs plans in a worker thread (no web framework), on the
+pre-emptible robot of :mod:`.robot`;
 :mod:`.app` is the FastAPI app; the page is ``static/`` in this package (no build step, no CDN).
 FastAPI and uvicorn are imported only by :mod:`.app` and the CLI, never by ``import pupper_bt``.
 """
 
 from __future__ import annotations
 
-from .session import ConsoleError, ConsoleRobot, ConsoleSession, LockedBackend, PlanView
+from .robot import ConsoleRobot, LockedBackend
+from .session import ConsoleError, ConsoleSession, PlanView
 
 __all__ = ["ConsoleError", "ConsoleRobot", "ConsoleSession", "LockedBackend", "PlanView"]

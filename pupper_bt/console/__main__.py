@@ -23,7 +23,8 @@ from ..commands import load_config
 from ..errors import PupperError
 from ..parsers import PARSERS, make_parser
 from ..pipeline import Pipeline
-from .session import ConsoleRobot, ConsoleSession, LockedBackend
+from .robot import ConsoleRobot, LockedBackend
+from .session import ConsoleSession
 
 __all__ = ["main", "build_arg_parser", "needs_token"]
 

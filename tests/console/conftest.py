@@ -43,7 +43,9 @@ class ConsoleServer:
     def records(self) -> list[dict]:
         if not self.history.exists():
             return []
-        return [json.loads(l) for l in self.history.read_text(encoding="utf-8").splitlines() if l]
+        text = self.history.read_text(encoding="utf-8")
+        complete = text[: text.rfind("\n") + 1]   # a line being written right now is not read yet
+        return [json.loads(line) for line in complete.splitlines() if line]
 
     def close(self) -> None:
         if self.process.poll() is None:

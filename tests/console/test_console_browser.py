@@ -40,11 +40,13 @@ def _state(server: ConsoleServer) -> dict:
 
 
 def _wait_for_no_controller(server: ConsoleServer) -> None:
-    for _ in range(100):
+    """After a page closed: the server has noticed (so the next page takes control)."""
+    pause = threading.Event()
+    for _ in range(200):
         if not _state(server)["controller"]:
             return
-        urllib.request.urlopen(server.base + "api/history", timeout=5).close()  # a short pause
-    raise AssertionError("the closed page still controls the console")
+        pause.wait(0.05)
+    raise AssertionError("the closed page still controls the console after 10 s")
 
 
 def _plan(page, text: str) -> None:
