@@ -9,7 +9,6 @@ Exit codes: 0 stopped with Ctrl+C (the robot was stopped first); 2 bad usage or 
 from __future__ import annotations
 
 import argparse
-import inspect
 import logging
 import secrets
 import socket
@@ -49,7 +48,8 @@ def build_arg_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=BACKENDS, default="sim",
                    help="sim (default) simulates in-process; ros2 publishes to a robot or the ROS 2 simulator; mock prints")
     p.add_argument("--parser", choices=PARSERS, default="auto",
-                   help="auto (default): Ollama if reachable at OLLAMA_URL, else the offline rule parser")
+                   help="auto (default): the offline rule parser; only a request it cannot verify "
+                        "goes to Ollama at OLLAMA_URL, if reachable")
     p.add_argument("--host", default="127.0.0.1",
                    help="address to listen on (default 127.0.0.1; any other needs the printed token)")
     p.add_argument("--port", type=int, default=8080, help="port (default 8080; 0 picks a free one)")
@@ -68,11 +68,9 @@ def build_arg_parser() -> argparse.ArgumentParser:
 
 def _parser(args: argparse.Namespace, config) -> tuple[Any, str]:
     options = {k: v for k, v in (("model", args.model), ("url", args.url)) if v is not None}
-    if args.parser == "auto":
-        from ..parsers.auto import choose_parser
-
-        return choose_parser(config=config, **options)
     parser = make_parser(args.parser, config=config, **options)
+    if args.parser == "auto":  # the cascade: rules first, a model only for unverified requests
+        return parser, "parser: auto (the rule parser first; Ollama only for a request it cannot verify)"
     return parser, f"parser: {parser.name}"
 
 
@@ -89,14 +87,9 @@ def build_session(args: argparse.Namespace) -> tuple[ConsoleSession, dict]:
         from ..speech import Transcriber  # builds nothing: the model loads on the first clip
 
         transcriber = Transcriber(model=args.whisper_model, config=config)
-    pipeline_options: dict[str, Any] = {}
-    session_holder: list[ConsoleSession] = []
-    if "confirm" in inspect.signature(Pipeline).parameters:  # the lead's confirmation hook, once it lands
-        pipeline_options["confirm"] = lambda turn: session_holder[0].confirm(turn)
     pipeline = Pipeline(parser=parser, robot=robot, transcriber=transcriber,
-                        history=False if args.no_history else args.history, **pipeline_options)
-    session = ConsoleSession(pipeline=pipeline, clock=clock)
-    session_holder.append(session)
+                        history=False if args.no_history else args.history)
+    session = ConsoleSession(pipeline=pipeline, clock=clock)  # it answers the pipeline's confirm
     info = {"backend": args.backend, "parser": getattr(parser, "name", str(parser)), "note": note}
     return session, info
 

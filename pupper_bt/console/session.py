@@ -98,6 +98,9 @@ class ConsoleSession:
         if not isinstance(pipeline.robot, ConsoleRobot):
             raise TypeError("the console needs a ConsoleRobot (it must be able to pre-empt runs)")
         self.pipeline = pipeline
+        if pipeline.confirm is None:
+            # An unverified plan runs only as the one the person pressed Run for (see confirm()).
+            pipeline.confirm = self.confirm
         self.robot: ConsoleRobot = pipeline.robot
         self.robot.on_tick = self._on_tick
         self.clock = clock
