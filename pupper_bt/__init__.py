@@ -5,6 +5,7 @@ text or speech -> parser -> sanitize_commands() -> LanguageToTree -> py_trees tr
 
 from __future__ import annotations
 
+from .backends import make_backend
 from .backends.base import ActionState, Backend, BaseBackend, Progress
 from .backends.mock import MockBackend
 from .backends.ros2 import Ros2Backend
@@ -24,7 +25,6 @@ from .errors import (
 )
 from .executive import ExecutionReport, Executive
 from .guard import SafetyGuard
-from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .kinematics import KinematicModel, Pose, Posture
 from .parsers import MockParser, Parser, make_parser
@@ -45,6 +45,12 @@ _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speec
 
 
 def __getattr__(name: str):
+    if name == "evaluate":
+        # The report module, imported on first use: imported here eagerly, `python -m
+        # pupper_bt.evaluate` would find it already loaded and warn (runpy's double import).
+        import importlib
+
+        return importlib.import_module(".evaluate", __name__)
     if name in _LAZY:
         import importlib
 
@@ -101,6 +107,7 @@ __all__ = [
     "choose_parser",
     "clean_utterance",
     "evaluate",
+    "make_backend",
     "execute_commands",
     "guarded",
     "load_config",

@@ -19,6 +19,7 @@ __all__ = [
     "TranscriptionError",
     "BackendError",
     "TreeFileError",
+    "HistoryError",
 ]
 
 
@@ -48,3 +49,7 @@ class BackendError(PupperError):
 
 class TreeFileError(PupperError):
     """A tree file is missing, not JSON, or not a valid tree."""
+
+
+class HistoryError(PupperError):
+    """The utterance log cannot be written: the robot must not move without its record."""

@@ -8,21 +8,55 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
 from .errors import PupperError
 
-__all__ = ["load_model"]
+__all__ = ["load_model", "loads_bounded", "JsonTooDeep", "MAX_JSON_DEPTH"]
 
 M = TypeVar("M", bound=BaseModel)
+
+# Far deeper than any config, tree file or model answer needs; shallow enough that nothing that
+# walks the data afterwards (pydantic, the tree builder) can hit Python's recursion limit.
+MAX_JSON_DEPTH = 64
+
+
+class JsonTooDeep(ValueError):
+    """JSON nested deeper than :data:`MAX_JSON_DEPTH` (a ValueError, like other bad JSON)."""
+
+
+def _depth(value: Any) -> int:
+    """Nesting depth of parsed JSON (``[]`` is 1), without recursion."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, (list, dict)):
+            deepest = max(deepest, level)
+            children = item.values() if isinstance(item, dict) else item
+            stack.extend((child, level + 1) for child in children if isinstance(child, (list, dict)))
+    return deepest
+
+
+def loads_bounded(text: str | bytes, *, max_depth: int = MAX_JSON_DEPTH) -> Any:
+    """``json.loads(text)``, or JsonTooDeep if it nests deeper than ``max_depth`` (never a
+    RecursionError, however deep the input)."""
+    try:
+        value = json.loads(text)
+    except RecursionError as exc:
+        raise JsonTooDeep(f"JSON nested too deeply (more than {max_depth} levels)") from exc
+    if isinstance(value, (list, dict)) and _depth(value) > max_depth:
+        raise JsonTooDeep(f"JSON nested too deeply (more than {max_depth} levels)")
+    return value
 
 
 def load_model(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str) -> M:
     """``model`` validated from the JSON in ``path``; ``error`` (with ``what`` and ``hint``) if not."""
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = loads_bounded(path.read_text(encoding="utf-8"))
+    except JsonTooDeep as exc:
+        raise error(f"{what} {path} nests more than {MAX_JSON_DEPTH} levels deep: {hint}") from exc
     except FileNotFoundError as exc:
         raise error(f"{what} {path} not found: {hint}") from exc
     except (OSError, UnicodeDecodeError) as exc:
@@ -33,6 +67,8 @@ def load_model(path: Path, model: type[M], *, error: type[PupperError], what: st
         ) from exc
     try:
         return model.model_validate(data)
+    except RecursionError as exc:  # a validator that walks the data recursively
+        raise error(f"{what} {path} nests too deeply: {hint}") from exc
     except ValidationError as exc:
         first = exc.errors()[0]
         where = ".".join(str(p) for p in first["loc"]) or "(top level)"

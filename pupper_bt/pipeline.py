@@ -21,9 +21,9 @@ from typing import Any, Callable
 import py_trees
 
 from .compiler import LanguageToTree, clean_utterance
-from .errors import InputError, ParserError, PupperError
+from .errors import HistoryError, InputError, ParserError, PupperError
 from .executive import ExecutionReport
-from .history import append_record
+from .history import append_record, new_record_id
 from .karel import KarelPupper
 from .parsers.base import Parser
 from .sanitize import Plan
@@ -155,7 +155,19 @@ class Pipeline:
 
         Unusable input never reaches the robot; a refused plan runs its STOP. Ctrl+C and backend
         errors are logged, then re-raised (the executive has already stopped the robot).
+
+        Write-ahead: before anything runs on the robot, the turn is logged with status STARTED
+        and its ``id``; the outcome follows under the same ``id``. HistoryError if that first
+        record cannot be written: then nothing has moved.
         """
+        if "id" not in turn.extra:
+            turn = replace(turn, extra={**turn.extra, "id": new_record_id()})
+        if turn.error_kind != "input" and not dry_run and self.history is not False:
+            try:
+                append_record({**turn.record(), "status": "STARTED"}, self._history_path, strict=True)
+            except HistoryError as exc:
+                self.last_turn = replace(turn, status="REFUSED", error=str(exc), error_kind="history")
+                raise
         try:
             if turn.error_kind == "input":
                 turn = replace(turn, status="REFUSED")
@@ -193,4 +205,8 @@ class Pipeline:
         record = turn.record()
         if turn.status == "PREEMPTED" and not record["events"]:
             record["events"] = list(self.robot.events_this_run)
-        append_record(record, None if self.history in (None, True) else self.history)
+        append_record(record, self._history_path)
+
+    @property
+    def _history_path(self) -> str | Path | None:
+        return None if self.history in (None, True, False) else self.history

@@ -5,15 +5,19 @@ Human output shows each stage in order; ``--json`` prints exactly one JSON objec
 Every invocation, whatever its outcome, is appended to the utterance log (see history.py).
 
 Exit codes: 0 the plan ran (or compiled, with --dry-run); 1 the plan failed or was refused;
-2 bad usage, input or environment; 130 interrupted (the robot was stopped first).
+2 bad usage, input or environment (an utterance log that cannot be written included); 130
+interrupted by SIGINT, SIGTERM or SIGHUP (the robot was stopped first; see signals.py).
+Everything printed that came from outside (input, model answers, server errors, file names) goes
+through terminal.printable(), so no escape sequence reaches the terminal.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import logging
-import signal
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -21,29 +25,55 @@ from typing import Any
 from .backends import BACKENDS, make_backend
 from .clock import FakeClock, MonotonicClock
 from .commands import load_config
-from .errors import InputError, PupperError
-from .history import append_record
+from .errors import HistoryError, InputError, PupperError
+from .history import append_record, check_history, new_record_id
 from .karel import KarelPupper
 from .parsers import PARSERS, make_parser
 from .pipeline import Pipeline, Turn
-from .render import render, unicode_tree
+from .render import graphviz_available, render, unicode_tree
+from .signals import INTERRUPTED_EXIT_CODE, StopSignals
+from .terminal import EscapingFormatter, error_line, printable
 
 __all__ = ["main", "build_arg_parser"]
 
 log = logging.getLogger("pupper_bt")
 
 
+LLM_TIMEOUT_ENV = "PUPPER_LLM_TIMEOUT"
+
+
+def _prog_name() -> str:
+    """``pupper-bt`` when run as the console script, ``python -m pupper_bt.run`` otherwise."""
+    name = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else ""
+    if not name or name in ("__main__.py", "run.py", "-c") or name.endswith(".py"):
+        return "python -m pupper_bt.run"
+    return name
+
+
+def _seconds(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not 0 < value <= 600:  # also false for NaN
+        raise argparse.ArgumentTypeError(f"{text!r}: give 0 < seconds <= 600")
+    return value
+
+
 def build_arg_parser() -> argparse.ArgumentParser:
+    prog = _prog_name()
     p = argparse.ArgumentParser(
-        prog="python -m pupper_bt.run",
+        prog=prog,
         description="Tell Pupper what to do. Only validated commands ever reach the robot.",
-        epilog='example: python -m pupper_bt.run --text "turn left and sit"',
+        epilog=f'example: {prog} --text "turn left and sit"',
     )
     source = p.add_mutually_exclusive_group(required=True)
     source.add_argument("--text", metavar="TEXT", help='what to do, e.g. "turn left and sit" ("-" reads stdin)')
     source.add_argument("--audio", metavar="FILE.wav", type=Path, help="a recorded spoken command")
     source.add_argument("--record", metavar="SECONDS", type=float, help="record from the microphone (3-5 s)")
-    source.add_argument("--tree", metavar="FILE.json", type=Path, help="run a tree file, e.g. trees/greeting.json")
+    source.add_argument("--tree", metavar="FILE.json|NAME", type=Path,
+                        help="run a tree file, e.g. trees/greeting.json, or a packaged example by name: "
+                             + ", ".join(_example_trees()))
     p.add_argument("--parser", choices=PARSERS, default="auto",
                    help="auto (default): Ollama if reachable at OLLAMA_URL, else the offline rule parser")
     p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
@@ -58,6 +88,8 @@ def build_arg_parser() -> argparse.ArgumentParser:
     llm.add_argument("--model", help="model name (default: $OLLAMA_MODEL or $OPENAI_MODEL)")
     llm.add_argument("--llm-url", dest="url", help="server URL (default: $OLLAMA_URL or $OPENAI_BASE_URL)")
     llm.add_argument("--api-key", help="API key for an OpenAI-compatible server (default: $OPENAI_API_KEY)")
+    llm.add_argument("--llm-timeout", metavar="S", type=_seconds,
+                     help=f"give up on the model after S seconds in all (default: ${LLM_TIMEOUT_ENV} or 30)")
     voice = p.add_argument_group("voice options")
     voice.add_argument("--whisper-model", metavar="PATH_OR_NAME", help="faster-whisper model (default: $PUPPER_WHISPER_MODEL or bundled tiny.en)")
     ros = p.add_argument_group("ROS 2 options")
@@ -70,36 +102,51 @@ def build_arg_parser() -> argparse.ArgumentParser:
 
 
 class _Printer:
-    """Human output on stdout, or nothing (when --json owns stdout); notes always go to stderr."""
+    """Human output on stdout, or nothing (when --json owns stdout); notes always go to stderr.
+    Every line is passed through printable(): much of it quotes text from outside."""
 
     def __init__(self, *, enabled: bool) -> None:
         self.enabled = enabled
 
     def line(self, text: str = "") -> None:
         if self.enabled:
-            print(text, flush=True)
+            print(printable(text, keep_newlines=True), flush=True)
 
     def field(self, label: str, value: str) -> None:
-        self.line(f"{label + ':':<11}{value}")
+        self.line(f"{label + ':':<11}{printable(value)}")
 
     @staticmethod
     def note(text: str) -> None:
-        print(text, file=sys.stderr, flush=True)
+        print(printable(text, keep_newlines=True), file=sys.stderr, flush=True)
 
 
 def _echo_to(stream):
     def echo(line: str) -> None:
         try:
-            print(line, file=stream, flush=True)
+            print(printable(line), file=stream, flush=True)
         except BrokenPipeError:  # `| head` closed the pipe: the printout is lost, the run is not
             pass
 
     return echo
 
 
-def _raise_interrupt(signum: int, frame: Any) -> None:
-    # SIGTERM takes the same path as Ctrl+C, so the executive stops the robot before we exit.
-    raise KeyboardInterrupt(f"signal {signum}")
+def _example_trees() -> list[str]:
+    """The names of the tree files packaged with pupper_bt (``--tree greeting``)."""
+    return sorted(p.stem for p in _TREES_DIR.glob("*.json"))
+
+
+_TREES_DIR = Path(__file__).with_name("trees")
+
+
+def _tree_path(value: Path) -> Path:
+    """``value`` as given if it exists (or looks like a path), else the packaged example by name."""
+    if value.exists() or value.suffix or len(value.parts) > 1:
+        return value
+    packaged = _TREES_DIR / f"{value.name}.json"
+    if packaged.is_file():
+        return packaged
+    raise InputError(f"no tree file {value} and no packaged example called {value.name!r}: "
+                     f"give a path, or one of {', '.join(_example_trees())}")
 
 
 def _read_text(value: str) -> str | bytes:
@@ -112,6 +159,32 @@ def _read_text(value: str) -> str | bytes:
     return data
 
 
+def _llm_timeout(args: argparse.Namespace) -> float | None:
+    """--llm-timeout, else $PUPPER_LLM_TIMEOUT (checked here, so a typo is a usage error)."""
+    if args.llm_timeout is not None:
+        return args.llm_timeout
+    value = os.environ.get(LLM_TIMEOUT_ENV)
+    if not value:
+        return None
+    try:
+        return _seconds(value)
+    except argparse.ArgumentTypeError as exc:
+        raise InputError(f"{LLM_TIMEOUT_ENV}={exc}: set it to a number of seconds, e.g. 30") from None
+
+
+def _with_deadline(parser, args: argparse.Namespace, out: _Printer):
+    """Give a language-model parser's HTTP client the total deadline and a progress line."""
+    http = getattr(parser, "http", None)
+    if http is None or not dataclasses.is_dataclass(http):
+        return parser
+    changes: dict[str, Any] = {"on_waiting": lambda message: out.note(message)}
+    timeout = _llm_timeout(args)
+    if timeout is not None:
+        changes["deadline_s"] = timeout
+    parser.http = dataclasses.replace(http, **changes)
+    return parser
+
+
 def _choose_parser(args: argparse.Namespace, config, out: _Printer):
     options = {k: getattr(args, k) for k in ("prompt_path", "model", "url", "api_key")}
     options = {k: v for k, v in options.items() if v is not None}
@@ -120,8 +193,8 @@ def _choose_parser(args: argparse.Namespace, config, out: _Printer):
 
         parser, note = choose_parser(config=config, **options)
         out.note(note)
-        return parser
-    return make_parser(args.parser, config=config, **options)
+        return _with_deadline(parser, args, out)
+    return _with_deadline(make_parser(args.parser, config=config, **options), args, out)
 
 
 def _show_plan(turn: Turn, out: _Printer) -> None:
@@ -134,13 +207,20 @@ def _show_plan(turn: Turn, out: _Printer) -> None:
         if turn.raw is not None:
             out.field("raw", " | ".join(turn.raw.splitlines()) if turn.raw.strip() else "(empty)")
     if turn.error_kind == "parser":
-        out.note(f"error: {turn.error}")
+        out.note(f"error: {error_line(turn.error)}")
     out.field("commands", ", ".join(turn.plan.names))
     if turn.plan.refused:
         out.field("refused", turn.plan.reason)
 
 
 def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
+    if args.render is not None and args.render.suffix.lower() in (".svg", ".png") and (
+            not graphviz_available()):
+        # Checked before anything moves: a run that cannot produce its picture is a usage error.
+        raise InputError(f"--render {args.render.name} needs Graphviz's `dot`, which is not "
+                         "installed: apt-get install graphviz, or render to a .dot path")
+    if not args.no_history:
+        check_history(args.history)  # before anything moves: no motion without its record
     config = load_config(args.config)
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()
@@ -158,7 +238,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     if args.tree is not None:
         from .treefile import load_tree
 
-        tree = load_tree(args.tree)
+        tree = load_tree(_tree_path(args.tree))
         out.field("tree file", f"{args.tree} ({tree.name}: {tree.description})")
         pipeline = ctx["pipeline"] = Pipeline(parser=None, robot=robot, history=history)
         turn = pipeline.plan_commands(tree.plan(), name=tree.name)
@@ -177,6 +257,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
         if args.record is not None:
             out.note(f"recording {args.record:g} s from the microphone ...")
             path = record_audio(args.record)
+            out.note(f"recorded {path} (kept: replay it with --audio {path})")
         turn = pipeline.plan_audio(path)
 
     _show_plan(turn, out)
@@ -196,34 +277,77 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 _EXIT = {"SUCCESS": 0, "DRY_RUN": 0, "FAILURE": 1, "REFUSED": 1, "PREEMPTED": 130}
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_arg_parser().parse_args(argv)
+def _setup_output(verbose: int) -> None:
+    # Undecodable bytes in argv become lone surrogates: print them as escapes, never crash.
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if callable(reconfigure):
+            try:
+                reconfigure(errors="backslashreplace")
+            except (ValueError, OSError):
+                pass
     logging.basicConfig(
-        level=[logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)],
+        level=[logging.WARNING, logging.INFO, logging.DEBUG][min(verbose, 2)],
         format="%(levelname)s %(name)s: %(message)s",
         stream=sys.stderr,
     )
+    for handler in logging.getLogger().handlers:
+        if isinstance(handler.formatter, logging.Formatter) and not isinstance(
+                handler.formatter, EscapingFormatter):
+            handler.setFormatter(EscapingFormatter(handler.formatter._fmt))
+
+
+def main(argv: list[str] | None = None, *, restore_signals: bool | None = None) -> int:
+    """Run the CLI; return the exit code.
+
+    SIGINT, SIGTERM and SIGHUP are handled from the very start (see signals.py), even if the
+    process inherited them ignored. ``restore_signals`` (default: only when ``argv`` is given,
+    i.e. called from Python rather than as the program) puts the previous handlers back at the
+    end; the program itself keeps recording late signals until it has exited.
+    """
+    signals = StopSignals().install()
+    try:
+        return _main(argv, signals)
+    except KeyboardInterrupt:  # a signal before the pipeline existed (argument parsing, imports)
+        signals.begin_stopping()
+        print("error: interrupted before anything ran", file=sys.stderr, flush=True)
+        return INTERRUPTED_EXIT_CODE
+    finally:
+        signals.begin_stopping()
+        if restore_signals if restore_signals is not None else argv is not None:
+            signals.restore()
+
+
+def _main(argv: list[str] | None, signals: StopSignals) -> int:
+    args = build_arg_parser().parse_args(argv)
+    _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
     ctx: dict[str, Any] = {"pipeline": None, "robot": None}
-    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     error: str | None = None
     code = 2
+    logged = False
     try:
         turn = _pipeline(args, out, ctx)
         error = turn.error
         code = {"input": 2, "parser": 1}.get(turn.error_kind or "", _EXIT[turn.status])
     except KeyboardInterrupt:
-        error, code = "interrupted: the robot was stopped", 130
+        error, code = "interrupted: the robot was stopped", INTERRUPTED_EXIT_CODE
+    except HistoryError as exc:
+        error, code, logged = str(exc), 2, True  # nothing moved, and there is nowhere to log it
     except PupperError as exc:
         error, code = str(exc), 2
     finally:
+        # From here on a signal is recorded, never raised: the STOP and the record must go out.
+        signals.begin_stopping()
         try:
             if ctx["robot"] is not None:
                 ctx["robot"].close()          # the final zero velocity, then release ROS 2
-        except KeyboardInterrupt:
-            code = 130
-        signal.signal(signal.SIGTERM, previous)
+        except Exception as exc:  # never lose the record over a failed close
+            log.warning("closing the backend failed: %s", exc)
+    if signals.interrupted:
+        code = INTERRUPTED_EXIT_CODE
+        error = error or "interrupted: the robot was stopped"
     pipeline = ctx["pipeline"]
     if pipeline is not None and pipeline.last_turn is not None:
         record = pipeline.last_turn.record()
@@ -234,14 +358,17 @@ def main(argv: list[str] | None = None) -> int:
         record = {"input": "tree" if args.tree else "audio" if args.text is None else "text",
                   "text": args.text[:200] if args.text and args.text != "-" else None,
                   "transcript": None, "parser": None, "raw": None, "commands": [], "rejected": [],
-                  "reason": None, "status": "REFUSED", "events": [], "outcomes": [], "error": error}
-        if not args.no_history:
+                  "reason": None, "status": "PREEMPTED" if code == INTERRUPTED_EXIT_CODE else "REFUSED",
+                  "events": [], "outcomes": [], "error": error, "id": new_record_id()}
+        if not args.no_history and not logged:
             append_record(record, args.history)
+    if signals.received:
+        record["signals"] = list(signals.received)
     record["backend"] = args.backend
     if args.json:
         print(json.dumps(record, ensure_ascii=False), flush=True)
-    elif code in (2, 130):
-        print(f"error: {error}", file=sys.stderr, flush=True)
+    elif code in (2, INTERRUPTED_EXIT_CODE):
+        print(f"error: {error_line(error)}", file=sys.stderr, flush=True)
     if human and not args.quiet and code in (0, 1) and record["status"]:
         print(f"{'result:':<11}{record['status']}", flush=True)
     return code

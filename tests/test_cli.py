@@ -9,6 +9,7 @@ import sys
 
 import pytest
 
+from pupper_bt.history import read_history
 from tests.conftest import ROOT, run_cli, subprocess_env
 
 MOTION = ("move forward", "move backward", "turn left", "turn right")
@@ -146,7 +147,9 @@ def test_every_utterance_is_recorded(history):
     cli("--text", "turn left and sit", "--parser", "rules", history=history)
     cli("--text", "a" * 5000, "--parser", "rules", history=history)
     cli("--text", "", "--parser", "rules", history=history)
-    records = [json.loads(l) for l in history.read_text().splitlines()]
+    lines = [json.loads(l) for l in history.read_text().splitlines()]
+    assert lines[0]["status"] == "STARTED" and lines[1]["id"] == lines[0]["id"]  # write-ahead
+    records = read_history(history)
     assert [r["status"] for r in records] == ["SUCCESS", "REFUSED", "REFUSED"]
     assert records[0]["commands"] == ["TURN_LEFT", "SIT"] and records[0]["events"] == ["turn left", "sit"]
     assert records[1]["error"].startswith("input is 5000 characters long")

@@ -7,6 +7,7 @@ import json
 import pytest
 
 from pupper_bt import Command, KarelPupper, MockBackend, MockParser, ParserError, execute_commands
+from pupper_bt.history import read_history
 from pupper_bt.pipeline import Pipeline
 from tests.fakes import ExplodesOn, ScriptedParser
 
@@ -24,7 +25,8 @@ def robot(clock, lines):
 
 
 def read(path):
-    return [json.loads(line) for line in path.read_text().splitlines()]
+    """One record per utterance (the outcome, folded onto its write-ahead STARTED line)."""
+    return read_history(path)
 
 
 def test_say_plans_runs_and_logs(robot, lines, tmp_path):

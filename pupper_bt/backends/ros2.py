@@ -100,13 +100,24 @@ class Ros2Backend(BaseBackend):
         if self._active is not None and not self._bridge.alive:
             return Progress(ActionState.FAILED, "the ROS 2 bridge stopped: restart the command")
         active = self._active
-        if (active is not None and active.command == command and not active.done
-                and active.spec.kind == "motion" and self._bridge.listener_count() == 0):
-            return Progress(
-                ActionState.FAILED,
-                f"nothing listens on {self._bridge.cmd_vel_topic} any more: is the simulator "
-                f"or robot still running?",
-            )
+        if active is not None and active.command == command and not active.done and (
+                active.spec.kind != "stop"):
+            # A robot that vanished mid-command has not done it: FAILURE, never SUCCESS. A clean
+            # exit drops the subscriber at once; a killed simulator only falls silent (DDS keeps
+            # its subscription until the lease expires, 20 s by default).
+            if self._bridge.listener_count() == 0:
+                return Progress(
+                    ActionState.FAILED,
+                    f"nothing listens on {self._bridge.cmd_vel_topic} any more: is the simulator "
+                    f"or robot still running?",
+                )
+            silence = self._bridge.sim_state_silence_s()
+            if silence is not None:
+                return Progress(
+                    ActionState.FAILED,
+                    f"the simulator stopped reporting (no pupper/sim_state for {silence:.1f} s): "
+                    f"is `python -m pupper_bt.sim` still running?",
+                )
         return super().poll(command)
 
     def close(self) -> None:

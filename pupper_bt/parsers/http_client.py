@@ -1,8 +1,14 @@
 """The one place language-model parsers talk HTTP: bounded in time and size, errors made readable.
 
-Every request has a connect timeout and a read timeout, *and* a total deadline on the whole answer
-(requests' read timeout bounds each socket read, so a server trickling bytes could otherwise hold a
-call forever). The body is streamed and reading stops past ``max_response_bytes``. Each call uses
+Every request has a connect timeout and a read timeout, *and* one total deadline on the whole
+exchange (``deadline_s``, default ``$PUPPER_LLM_TIMEOUT`` or 30 s). requests' read timeout bounds
+each socket read only, and urllib3 keeps reading until a whole chunk has arrived, so a server
+trickling one byte a second held a call for minutes. With a real clock the exchange therefore runs
+in a worker thread and the caller waits on the clock for at most the deadline: at the deadline the
+caller gets a ParserError, the worker's socket is shut down, and whatever the worker still receives
+is thrown away (a reply after the deadline is never used). ``on_waiting`` is told once, after
+``progress_after_s``, that the answer is taking a while (the CLI prints it). The body is streamed
+and reading stops past ``max_response_bytes``. Each call uses
 its own connection, closed afterwards, so a reply that arrives after the caller gave up lands on a
 dead socket and can never be mistaken for the answer to a later request.
 
@@ -14,19 +20,42 @@ from __future__ import annotations
 
 import json
 import logging
+import os
+import socket
+import threading
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Callable
 from urllib.parse import urlsplit
 
 from ..clock import Clock, MonotonicClock
 from ..errors import ParserError
+from ..jsonfile import JsonTooDeep, loads_bounded
 
-__all__ = ["HttpReply", "HttpJsonClient", "one_line", "error_text", "check_http_url"]
+__all__ = ["HttpReply", "HttpJsonClient", "one_line", "error_text", "check_http_url",
+           "default_deadline_s", "DEFAULT_DEADLINE_S", "DEADLINE_ENV"]
 
 log = logging.getLogger("pupper_bt")
 
 _CHUNK_BYTES = 8192
 _SHOWN_CHARS = 160
+
+DEFAULT_DEADLINE_S = 30.0
+DEADLINE_ENV = "PUPPER_LLM_TIMEOUT"
+
+
+def default_deadline_s() -> float:
+    """``$PUPPER_LLM_TIMEOUT`` seconds if it is a positive number, else 30 s."""
+    value = os.environ.get(DEADLINE_ENV, "").strip()
+    if value:
+        try:
+            seconds = float(value)
+        except ValueError:
+            seconds = float("nan")
+        if 0 < seconds <= 600:
+            return seconds
+        log.warning("%s=%r is not a number of seconds in (0, 600]: using %g s",
+                    DEADLINE_ENV, value, DEFAULT_DEADLINE_S)
+    return DEFAULT_DEADLINE_S
 
 
 def one_line(text: object, limit: int = _SHOWN_CHARS) -> str:
@@ -88,7 +117,9 @@ class HttpReply:
         if not text:
             return None
         try:
-            return [json.loads(text)]
+            return [loads_bounded(text)]
+        except JsonTooDeep:
+            return None  # not an answer any server gives: the parser reports it as unreadable
         except ValueError:
             pass
         objects = []
@@ -97,8 +128,8 @@ class HttpReply:
             if not line:
                 continue
             try:
-                objects.append(json.loads(line))
-            except ValueError:
+                objects.append(loads_bounded(line))
+            except ValueError:  # JsonTooDeep included
                 return None
         return objects or None
 
@@ -109,6 +140,11 @@ class HttpJsonClient:
 
     ``service`` names the server in messages ("Ollama"); ``setting`` says where its URL is set
     ("OLLAMA_URL or --llm-url"); ``start_hint`` says how to get one running.
+
+    ``deadline_s`` bounds the whole request, connect included; ``read_timeout_s`` bounds each
+    silence on the socket and, for compatibility, the total as well (the smaller one applies).
+    ``on_waiting(message)`` is called once, from the calling thread, when ``progress_after_s``
+    has passed without an answer.
     """
 
     service: str
@@ -118,6 +154,14 @@ class HttpJsonClient:
     read_timeout_s: float = 60.0
     max_response_bytes: int = 64 * 1024
     clock: Clock = field(default_factory=MonotonicClock)
+    deadline_s: float = field(default_factory=default_deadline_s)
+    progress_after_s: float = 2.0
+    on_waiting: Callable[[str], None] | None = None
+
+    @property
+    def total_s(self) -> float:
+        """The total deadline that applies to one request."""
+        return min(self.deadline_s, self.read_timeout_s)
 
     def get(self, url: str, *, headers: dict[str, str] | None = None) -> HttpReply:
         return self._request("GET", url, None, headers)
@@ -132,11 +176,44 @@ class HttpJsonClient:
     def _request(
         self, method: str, url: str, body: dict | None, headers: dict[str, str] | None
     ) -> HttpReply:
+        started = self.clock.now()
+        deadline = started + self.total_s
+        wait = getattr(self.clock, "wait", None)
+        if not callable(wait):
+            # A fake clock cannot wait for a thread: run inline, checking between chunks.
+            return self._exchange(method, url, body, headers, started, deadline, _Call())
+        call = _Call()
+        worker = threading.Thread(
+            target=call.run, args=(self._exchange, method, url, body, headers, started, deadline, call),
+            name="pupper_bt-http", daemon=True)
+        worker.start()
+        answered = False
+        try:
+            first = min(self.progress_after_s, self.total_s)
+            answered = wait(call.done, first)
+            if not answered and first < self.total_s:
+                message = (f"still waiting for {self.service} at {url} after {first:g} s "
+                           f"(gives up at {self.total_s:g} s; --llm-timeout changes that)")
+                log.info("%s", message)
+                if self.on_waiting is not None:
+                    self.on_waiting(message)
+                answered = wait(call.done, max(0.0, deadline - self.clock.now()))
+        finally:
+            if not answered:  # the deadline, or Ctrl+C while waiting
+                call.abandon()
+        if not answered:
+            raise self._timed_out(url)
+        if call.error is not None:
+            raise call.error
+        return call.reply
+
+    def _exchange(
+        self, method: str, url: str, body: dict | None, headers: dict[str, str] | None,
+        started: float, deadline: float, call: "_Call",
+    ) -> HttpReply:
         import requests  # lazily: the CLI with the rule parser never pays for it
 
         sent_headers = {"Accept": "application/json", "Connection": "close", **(headers or {})}
-        started = self.clock.now()
-        deadline = started + self.connect_timeout_s + self.read_timeout_s
         session = requests.Session()
         # Proxies from the environment would route 127.0.0.1 or a lab server elsewhere.
         session.trust_env = False
@@ -147,12 +224,14 @@ class HttpJsonClient:
                     url,
                     json=body,
                     headers=sent_headers,
-                    timeout=(self.connect_timeout_s, self.read_timeout_s),
+                    timeout=(min(self.connect_timeout_s, self.total_s),
+                             min(self.read_timeout_s, self.total_s)),
                     stream=True,
                     allow_redirects=False,
                 )
             except requests.exceptions.RequestException as exc:
                 raise self._translate(url, exc) from exc
+            call.response = response
             with response:
                 if 300 <= response.status_code < 400:
                     where = one_line(response.headers.get("Location", "elsewhere"))
@@ -171,6 +250,8 @@ class HttpJsonClient:
                 truncated = False
                 try:
                     for chunk in response.iter_content(_CHUNK_BYTES):
+                        if call.abandoned:
+                            raise self._timed_out(url)
                         chunks.append(chunk)
                         size += len(chunk)
                         if size > self.max_response_bytes:
@@ -206,7 +287,7 @@ class HttpJsonClient:
     def _timed_out(self, url: str) -> ParserError:
         return self.fail(
             url,
-            f"no complete answer within {self.read_timeout_s:g} s (gave up; "
+            f"no complete answer within {self.total_s:g} s (gave up; "
             "a late answer is ignored)",
             "the model may still be loading or be too slow for this machine: retry, "
             "or use a smaller model",
@@ -253,3 +334,36 @@ class HttpJsonClient:
                 url, problem, f"{self.start_hint}, set {self.setting}, or use --parser rules"
             )
         return self.fail(url, f"request failed ({type(exc).__name__})", "retry, or use --parser rules")
+
+
+class _Call:
+    """One exchange running in a worker thread: its result, and how the caller abandons it."""
+
+    def __init__(self) -> None:
+        self.done = threading.Event()
+        self.reply: HttpReply | None = None
+        self.error: BaseException | None = None
+        self.response: Any = None
+        self.abandoned = False
+
+    def run(self, exchange: Callable[..., HttpReply], *args: Any) -> None:
+        try:
+            self.reply = exchange(*args)
+        except BaseException as exc:  # handed to the caller, who re-raises it
+            self.error = exc
+        finally:
+            self.done.set()
+
+    def abandon(self) -> None:
+        """The caller gave up: shut the socket so the worker stops reading, never use its result."""
+        self.abandoned = True
+        raw = getattr(self.response, "raw", None)
+        for sock in (getattr(getattr(raw, "_connection", None), "sock", None),
+                     getattr(getattr(getattr(getattr(raw, "_fp", None), "fp", None), "raw", None),
+                             "_sock", None)):
+            if isinstance(sock, socket.socket):
+                try:
+                    sock.shutdown(socket.SHUT_RDWR)
+                except OSError:
+                    pass
+                return

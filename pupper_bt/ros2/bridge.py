@@ -102,9 +102,11 @@ class PupperBridge:
         self.published_twists = 0
         self.published_high_level: list[str] = []
         # What the simulator last reported on pupper/sim_state (None with a real robot: it has
-        # no such topic). Only read for reports; nothing decides on it.
+        # no such topic). Reports show it; sim_state_silence_s() tells a vanished simulator.
         self.sim_state: dict | None = None
         self.sim_state_count = 0
+        self._sim_state_at: float | None = None
+        self._sim_state_period_s = 0.1
 
     # -- lifecycle --------------------------------------------------------------------------
     @property
@@ -268,8 +270,21 @@ class PupperBridge:
         except ValueError:
             return
         if isinstance(state, dict):
+            now = self._clock.now()
+            if self._sim_state_at is not None:  # smoothed, to know what "late" means at any --rate
+                self._sim_state_period_s += 0.2 * ((now - self._sim_state_at) - self._sim_state_period_s)
             self.sim_state = state
             self.sim_state_count += 1
+            self._sim_state_at = now
+
+    def sim_state_silence_s(self, *, minimum_s: float = 1.5, periods: float = 5.0) -> float | None:
+        """How long the simulator has been silent on ``pupper/sim_state`` if that is longer than
+        ``minimum_s`` and ``periods`` of its own publish period, else None. None too when no
+        simulator ever reported (a real robot has no such topic)."""
+        if self._sim_state_at is None:
+            return None
+        silence = self._clock.now() - self._sim_state_at
+        return silence if silence > max(minimum_s, periods * self._sim_state_period_s) else None
 
     def _on_timer(self) -> None:
         with self._lock:

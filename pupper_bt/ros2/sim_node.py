@@ -29,7 +29,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import signal
 import sys
 from collections import deque
 from typing import Any, Callable, Sequence
@@ -37,6 +36,7 @@ from typing import Any, Callable, Sequence
 from ..clock import Clock, MonotonicClock, monotonic_from_system_ns
 from ..errors import PupperError
 from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
+from ..signals import INTERRUPTED_EXIT_CODE, StopSignals
 from .runtime import (
     CMD_VEL_TOPIC,
     HIGH_LEVEL_TOPIC,
@@ -250,14 +250,22 @@ def _parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
     return args
 
 
-def _raise_interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parse_args(argv)
-    # rclpy runs without signal handlers (see runtime.py): SIGTERM ends us like Ctrl+C does.
-    signal.signal(signal.SIGTERM, _raise_interrupt)
+    # rclpy runs without signal handlers (see runtime.py): SIGINT, SIGTERM and SIGHUP end us as
+    # Ctrl+C does, even if inherited ignored; later signals must not interrupt the shutdown.
+    signals = StopSignals().install()
+    try:
+        return _run(args, signals)
+    except KeyboardInterrupt:  # before the node existed
+        return INTERRUPTED_EXIT_CODE
+    finally:
+        signals.begin_stopping()
+        if argv is not None:
+            signals.restore()
+
+
+def _run(args: argparse.Namespace, signals: StopSignals) -> int:
     echo = lambda line: print(line, flush=True)  # noqa: E731 - a pipe must see lines at once
     try:
         sim = PupperSim(clock=MonotonicClock(), namespace=args.namespace, rate_hz=args.rate,
@@ -281,10 +289,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     finally:
+        signals.begin_stopping()  # a signal burst now is only recorded: rclpy must shut down
         try:
             if executor is not None:
                 executor.shutdown(timeout_sec=1.0)
             sim.close()
         finally:
             shutdown_context(context)
-    return 0
+    return INTERRUPTED_EXIT_CODE if signals.interrupted else 0
