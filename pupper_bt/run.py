@@ -303,7 +303,7 @@ def main(argv: list[str] | None = None, *, restore_signals: bool | None = None) 
     SIGINT, SIGTERM and SIGHUP are handled from the very start (see signals.py), even if the
     process inherited them ignored. ``restore_signals`` (default: only when ``argv`` is given,
     i.e. called from Python rather than as the program) puts the previous handlers back at the
-    end; the program itself keeps recording late signals until it has exited.
+    end; otherwise the program ignores late signals while it exits.
     """
     signals = StopSignals().install()
     try:
@@ -316,6 +316,8 @@ def main(argv: list[str] | None = None, *, restore_signals: bool | None = None) 
         signals.begin_stopping()
         if restore_signals if restore_signals is not None else argv is not None:
             signals.restore()
+        else:
+            signals.ignore()
 
 
 def _main(argv: list[str] | None, signals: StopSignals) -> int:
@@ -351,6 +353,8 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
     pipeline = ctx["pipeline"]
     if pipeline is not None and pipeline.last_turn is not None:
         record = pipeline.last_turn.record()
+        if record["status"] == "PREEMPTED" and not record["events"] and ctx["robot"] is not None:
+            record["events"] = list(ctx["robot"].events_this_run)  # as the log has them
         if error and not record["error"]:
             record["error"] = error               # e.g. a render that failed after the run
     else:

@@ -68,6 +68,22 @@ class StopSignals:
         """From now on signals are recorded, not raised (call before cleanup that must finish)."""
         self._stopping = True
 
+    def ignore(self) -> None:
+        """The process is about to exit: ignore further stop signals at the kernel level.
+
+        Python's finalization puts the default action back on every signal that has a Python
+        handler (not on ignored ones), and the default action of SIGTERM, SIGHUP and SIGINT
+        kills: a burst that outlasts ``main()`` would end the process by signal mid-finalization,
+        while rclpy's objects are being destroyed. Work is done by then, so there is nothing left
+        to record.
+        """
+        for signum in self._previous:
+            try:
+                signal.signal(signum, signal.SIG_IGN)
+            except (ValueError, OSError):
+                pass
+        self._stopping = True
+
     def restore(self) -> None:
         """Put back the handlers that were there before :meth:`install` (main thread only)."""
         for signum, previous in self._previous.items():

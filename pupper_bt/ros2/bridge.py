@@ -203,12 +203,17 @@ class PupperBridge:
             return 0
 
     def close(self) -> None:
-        """Zero the velocity, wait (bounded) until it is acknowledged, tear everything down."""
-        try:
-            atexit.unregister(self.close)
-        except Exception:
-            pass
+        """Zero the velocity, wait (bounded) until it is acknowledged, tear everything down.
+
+        The atexit registration is dropped only once the teardown has finished: a close cut
+        short (a KeyboardInterrupt inside it) runs again at exit. An rclpy context still alive
+        when the interpreter exits aborts the process ("terminate called without an active
+        exception", SIGABRT) as Fast DDS's threads are destroyed still running.
+        """
         if self._node is None:
+            shutdown_context(self._context)  # an earlier close was interrupted after teardown
+            self._context = None
+            self._unregister()
             return
         try:
             with self._lock:
@@ -219,6 +224,13 @@ class PupperBridge:
             log.exception("ros2 bridge: could not send the final zero velocity")
         finally:
             self._teardown()
+        self._unregister()
+
+    def _unregister(self) -> None:
+        try:
+            atexit.unregister(self.close)
+        except Exception:
+            pass
 
     # -- commands (any thread) ---------------------------------------------------------------
     def start_motion(self, *, linear_x_mps: float, angular_z_radps: float, deadline_s: float) -> None:
@@ -346,6 +358,7 @@ class PupperBridge:
         except Exception:
             log.debug("ros2 bridge: teardown error", exc_info=True)
         finally:
-            shutdown_context(self._context)
-            self._executor = self._node = self._context = None
+            self._executor = self._node = None
             self._cmd_pub = self._hl_pub = None
+            shutdown_context(self._context)
+            self._context = None

@@ -260,9 +260,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:  # before the node existed
         return INTERRUPTED_EXIT_CODE
     finally:
-        signals.begin_stopping()
         if argv is not None:
             signals.restore()
+        else:
+            signals.ignore()  # exiting: finalization must not be killed by a late signal
 
 
 def _run(args: argparse.Namespace, signals: StopSignals) -> int:
