@@ -221,6 +221,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
                          "installed: apt-get install graphviz, or render to a .dot path")
     if not args.no_history:
         check_history(args.history)  # before anything moves: no motion without its record
+    _llm_timeout(args)  # a bad $PUPPER_LLM_TIMEOUT is a usage error, before any parser exists
     config = load_config(args.config)
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()

@@ -44,6 +44,7 @@ class Reply:
     hold: threading.Event | None = None  # wait for this before answering
     close_without_reply: bool = False
     headers: dict[str, str] = field(default_factory=dict)
+    trickle_s: float = 0.0  # > 0: send the body one byte at a time, this long apart
 
     def payload(self) -> bytes:
         if self.body is not None:
@@ -99,6 +100,7 @@ class FakeLLMServer:
         self._lock = threading.Lock()
         self._held: list[threading.Event] = []
         self.late_replies_sent = 0  # held replies written after their release
+        self.trickles_completed = 0  # trickled bodies sent to the end (the client kept reading)
         server = self
 
         class Handler(BaseHTTPRequestHandler):
@@ -174,7 +176,16 @@ class FakeLLMServer:
                 payload = reply.payload()
                 handler.send_header("Content-Length", str(len(payload)))
                 handler.end_headers()
-                handler.wfile.write(payload)
+                if reply.trickle_s > 0:  # every byte well within any read timeout
+                    pause = threading.Event()
+                    for i in range(len(payload)):
+                        handler.wfile.write(payload[i:i + 1])
+                        handler.wfile.flush()
+                        pause.wait(reply.trickle_s)
+                    with self._lock:
+                        self.trickles_completed += 1
+                else:
+                    handler.wfile.write(payload)
             handler.wfile.flush()
             if reply.hold is not None:
                 with self._lock:
