@@ -13,7 +13,21 @@ import sys
 
 import _pupper_path  # noqa: F401
 from _pupper_path import PROMPT_PATH
-from pupper_bt import ParserError, make_parser, sanitize_commands
+from pupper_bt import ParserError, PupperError, make_parser, sanitize_commands
+
+
+def _one_line_errors(previous):
+    """Report a pupper_bt error nobody caught (no Ollama, a bad URL) as its one line, not a
+    traceback: a student calling real_llm_response() from their own script sees what to do."""
+    def hook(kind, exc, tb):
+        if isinstance(exc, PupperError):
+            print(f"error: {exc}", file=sys.stderr)
+        else:
+            previous(kind, exc, tb)
+    return hook
+
+
+sys.excepthook = _one_line_errors(sys.excepthook)
 
 
 def real_llm_response(user_text):
