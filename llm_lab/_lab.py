@@ -3,9 +3,17 @@
 Presentation only: parsing, validation, execution and logging are pupper_bt's Pipeline.
 """
 
+import builtins
 import sys
 
 import _pupper_path  # noqa: F401
+from pupper_bt import printable
+
+
+def print(*parts, **options):  # noqa: A001 - every line here quotes outside text
+    """print() with control characters escaped: transcripts, model answers and server errors
+    can carry terminal escape sequences, which must be shown, not obeyed."""
+    builtins.print(*(printable(part, keep_newlines=True) for part in parts), **options)
 
 
 def utterances(argv, prompt="Command> "):

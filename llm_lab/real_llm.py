@@ -14,6 +14,7 @@ import sys
 import _pupper_path  # noqa: F401
 from _pupper_path import PROMPT_PATH
 from pupper_bt import ParserError, PupperError, make_parser, sanitize_commands
+from _lab import print  # noqa: A004 - escapes control characters in what the model said
 
 
 def _one_line_errors(previous):

@@ -35,6 +35,7 @@ from .prompt import load_prompt
 from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, sanitize_commands
+from .terminal import printable
 
 __version__ = "0.1.0"
 
@@ -108,6 +109,7 @@ __all__ = [
     "clean_utterance",
     "evaluate",
     "make_backend",
+    "printable",
     "execute_commands",
     "guarded",
     "load_config",

@@ -94,3 +94,18 @@ def test_a_deep_model_answer_is_one_line_not_a_traceback(llm_server, levels):
     assert "[MOCK PUPPER] stop" in result.stdout
     errors = [l for l in result.stderr.splitlines() if l.startswith("error:")]
     assert len(errors) == 1 and len(errors[0]) <= ERROR_LINE_CHARS + len("error: ")
+
+
+def test_the_lab_scripts_escape_what_the_model_said(llm_server):
+    from tests.conftest import ROOT, subprocess_env
+    import subprocess
+    import sys
+
+    llm_server.script("POST", "/api/generate", ollama_generate(HOSTILE + "\nSIT"))
+    env = subprocess_env(OLLAMA_URL=f"{llm_server.url}/api/generate")
+    for script in (["real_llm.py"], ["run_sim_llm_pipeline.py", "--mode", "mock"]):
+        result = subprocess.run([sys.executable, *script, "sit"], cwd=ROOT / "llm_lab", env=env,
+                                capture_output=True, text=True, timeout=120,
+                                stdin=subprocess.DEVNULL)
+        assert clean(result.stdout) and clean(result.stderr), (script, result.stdout, result.stderr)
+        assert "\\x1b[2J" in result.stdout, (script, result.stdout)
