@@ -268,7 +268,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
         out.line("  " + unicode_tree(root).replace("\n", "\n  "))
     turn = pipeline.execute(turn, root=root, dry_run=args.dry_run, before_run=lambda: out.line("run:"))
     if turn.report is not None and turn.report.reason:
-        out.note(f"{turn.report.status.lower()}: {turn.report.reason}")
+        out.note(error_line(f"{turn.report.status.lower()}: {turn.report.reason}"))
     if args.render is not None and turn.error_kind != "input":
         written = render(root, args.render, show_status=turn.report is not None)
         out.note("rendered " + ", ".join(str(p) for p in written))
