@@ -46,7 +46,6 @@ def test_a_trickling_answer_is_cut_off_at_the_deadline(llm_server):
     assert "no complete answer within 0.6 s" in message and "late answer is ignored" in message
     assert "\n" not in message
     assert elapsed < 2.0  # far short of the 4.3 s the trickle takes (the bench has the figures)
-    assert llm_server.trickles_completed == 0 or elapsed < 2.0
 
 
 def test_the_worker_stops_reading_once_abandoned(llm_server):
@@ -54,8 +53,8 @@ def test_the_worker_stops_reading_once_abandoned(llm_server):
     with pytest.raises(ParserError):
         parser_for(llm_server, deadline_s=0.3).respond("go")
     # The client shut its socket: the server's writes fail and the trickle never completes.
-    for _ in range(100):
-        if threading.active_count() and not any(t.name == "pupper_bt-http" for t in threading.enumerate()):
+    for _ in range(100):  # the worker notices the shut socket at its next read (bounded wait)
+        if not any(t.name == "pupper_bt-http" for t in threading.enumerate()):
             break
         threading.Event().wait(0.05)
     assert not any(t.name == "pupper_bt-http" for t in threading.enumerate())
