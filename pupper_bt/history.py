@@ -24,7 +24,6 @@ import json
 import logging
 import os
 import stat
-import uuid
 from pathlib import Path
 from typing import Any, Mapping
 
@@ -48,8 +47,9 @@ def default_history_path() -> Path:
 
 
 def new_record_id() -> str:
-    """A unique id joining an utterance's STARTED record to its outcome."""
-    return uuid.uuid4().hex
+    """A unique id joining an utterance's STARTED record to its outcome (128 random bits, hex;
+    the uuid module is not imported for it: the CLI's cold start pays for every import)."""
+    return os.urandom(16).hex()
 
 
 def _kind(mode: int) -> str:
