@@ -187,11 +187,24 @@ class PupperBridge:
         # The high-level topic is discovered alongside; give it what is left of the timeout.
         while self._hl_pub.get_subscription_count() == 0 and wall.now() < deadline:
             wall.sleep(0.02)
+        # A simulator (a real robot has no pupper/sim_state) must have reported once before the
+        # plan starts: only then can its silence tell that it vanished (sim_state_silence_s).
+        sim_state_topic = resolve_topic(self.namespace, SIM_STATE_TOPIC)
+        settle = max(deadline, wall.now() + 1.0)
+        while self.sim_state_count == 0 and wall.now() < settle and (
+                self._count_publishers(sim_state_topic) > 0):
+            wall.sleep(0.02)
         if self._hl_pub.get_subscription_count() == 0:
             log.warning(
                 "ros2 bridge: nothing subscribes %s: SIT/STAND/WAVE/STOP will not be heard "
                 "(velocity commands will)", self.high_level_topic,
             )
+
+    def _count_publishers(self, topic: str) -> int:
+        try:
+            return self._node.count_publishers(topic)
+        except Exception:
+            return 0
 
     def listener_count(self) -> int:
         """How many subscribers ``cmd_vel`` has now (0 when closed)."""
