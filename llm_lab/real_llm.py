@@ -17,7 +17,8 @@ import sys
 import _pupper_path  # noqa: F401
 from _pupper_path import PROMPT_PATH
 from command_parser import CONFIG, sanitize_commands
-from pupper_bt import ParserError, answer_items, make_parser
+from pupper_bt import ParserError, PupperError, answer_items, make_parser
+from _lab import print  # noqa: A004 - escapes control characters in what the model said
 
 _PARSER = None
 
@@ -32,6 +33,20 @@ def _parser():
 def real_llm_json(user_text):
     """The model's own answer text (JSON, ``{"commands": [...]}``), unvalidated."""
     return _parser().respond(user_text)
+
+
+def _one_line_errors(previous):
+    """Report a pupper_bt error nobody caught (no Ollama, a bad URL) as its one line, not a
+    traceback: a student calling real_llm_response() from their own script sees what to do."""
+    def hook(kind, exc, tb):
+        if isinstance(exc, PupperError):
+            print(f"error: {exc}", file=sys.stderr)
+        else:
+            previous(kind, exc, tb)
+    return hook
+
+
+sys.excepthook = _one_line_errors(sys.excepthook)
 
 
 def real_llm_response(user_text):

@@ -5,6 +5,7 @@ text or speech -> parser -> sanitize_commands() -> LanguageToTree -> py_trees tr
 
 from __future__ import annotations
 
+from .backends import make_backend
 from .backends.base import ActionState, Backend, BaseBackend, Progress
 from .backends.mock import MockBackend
 from .backends.ros2 import Ros2Backend
@@ -24,7 +25,6 @@ from .errors import (
 )
 from .executive import ExecutionReport, Executive
 from .guard import SafetyGuard
-from . import evaluate
 from .karel import KarelPupper, execute_commands
 from .kinematics import KinematicModel, Pose, Posture
 from .parsers import MockParser, Parser, make_parser
@@ -35,6 +35,7 @@ from .prompt import DEFAULT_PROMPT_PATH, load_prompt, render_prompt
 from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, answer_items, sanitize_commands
+from .terminal import printable
 
 __version__ = "0.1.0"
 
@@ -45,6 +46,12 @@ _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speec
 
 
 def __getattr__(name: str):
+    if name == "evaluate":
+        # The report module, imported on first use: imported here eagerly, `python -m
+        # pupper_bt.evaluate` would find it already loaded and warn (runpy's double import).
+        import importlib
+
+        return importlib.import_module(".evaluate", __name__)
     if name in _LAZY:
         import importlib
 
@@ -104,6 +111,8 @@ __all__ = [
     "choose_parser",
     "clean_utterance",
     "evaluate",
+    "make_backend",
+    "printable",
     "execute_commands",
     "guarded",
     "load_config",

@@ -14,7 +14,7 @@ model also falls back (with the ``ollama pull`` to run), rather than failing on 
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import Any, Callable
 
 from ..errors import ParserError
 from .base import Parser
@@ -113,11 +113,13 @@ class CascadeParser:
         *,
         probe_connect_timeout_s: float = PROBE_CONNECT_TIMEOUT_S,
         probe_read_timeout_s: float = PROBE_READ_TIMEOUT_S,
+        prepare_model: Callable[[Parser], Parser] | None = None,
         **options: Any,
     ) -> None:
         from . import make_parser
 
         self._options = options
+        self._prepare = prepare_model  # e.g. the CLI's total deadline and progress line
         self._probe = (probe_connect_timeout_s, probe_read_timeout_s)
         self.rules = make_parser("rules", **options)
         make_parser("ollama", **options)  # a user's mistake in the options is reported now
@@ -133,6 +135,9 @@ class CascadeParser:
     def model_for_unverified(self) -> tuple[Parser | None, str]:
         """(the language model to ask, or None; one line saying why), probing once."""
         if self._chosen is None:
-            self._chosen = probe_ollama(probe_connect_timeout_s=self._probe[0],
+            model, found = probe_ollama(probe_connect_timeout_s=self._probe[0],
                                         probe_read_timeout_s=self._probe[1], **self._options)
+            if model is not None and self._prepare is not None:
+                model = self._prepare(model)
+            self._chosen = (model, found)
         return self._chosen

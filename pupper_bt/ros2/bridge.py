@@ -102,9 +102,11 @@ class PupperBridge:
         self.published_twists = 0
         self.published_high_level: list[str] = []
         # What the simulator last reported on pupper/sim_state (None with a real robot: it has
-        # no such topic). Only read for reports; nothing decides on it.
+        # no such topic). Reports show it; sim_state_silence_s() tells a vanished simulator.
         self.sim_state: dict | None = None
         self.sim_state_count = 0
+        self._sim_state_at: float | None = None
+        self._sim_state_period_s = 0.1
 
     # -- lifecycle --------------------------------------------------------------------------
     @property
@@ -185,11 +187,24 @@ class PupperBridge:
         # The high-level topic is discovered alongside; give it what is left of the timeout.
         while self._hl_pub.get_subscription_count() == 0 and wall.now() < deadline:
             wall.sleep(0.02)
+        # A simulator (a real robot has no pupper/sim_state) must have reported once before the
+        # plan starts: only then can its silence tell that it vanished (sim_state_silence_s).
+        sim_state_topic = resolve_topic(self.namespace, SIM_STATE_TOPIC)
+        settle = max(deadline, wall.now() + 1.0)
+        while self.sim_state_count == 0 and wall.now() < settle and (
+                self._count_publishers(sim_state_topic) > 0):
+            wall.sleep(0.02)
         if self._hl_pub.get_subscription_count() == 0:
             log.warning(
                 "ros2 bridge: nothing subscribes %s: SIT/STAND/WAVE/STOP will not be heard "
                 "(velocity commands will)", self.high_level_topic,
             )
+
+    def _count_publishers(self, topic: str) -> int:
+        try:
+            return self._node.count_publishers(topic)
+        except Exception:
+            return 0
 
     def listener_count(self) -> int:
         """How many subscribers ``cmd_vel`` has now (0 when closed)."""
@@ -201,12 +216,17 @@ class PupperBridge:
             return 0
 
     def close(self) -> None:
-        """Zero the velocity, wait (bounded) until it is acknowledged, tear everything down."""
-        try:
-            atexit.unregister(self.close)
-        except Exception:
-            pass
+        """Zero the velocity, wait (bounded) until it is acknowledged, tear everything down.
+
+        The atexit registration is dropped only once the teardown has finished: a close cut
+        short (a KeyboardInterrupt inside it) runs again at exit. An rclpy context still alive
+        when the interpreter exits aborts the process ("terminate called without an active
+        exception", SIGABRT) as Fast DDS's threads are destroyed still running.
+        """
         if self._node is None:
+            shutdown_context(self._context)  # an earlier close was interrupted after teardown
+            self._context = None
+            self._unregister()
             return
         try:
             with self._lock:
@@ -217,6 +237,13 @@ class PupperBridge:
             log.exception("ros2 bridge: could not send the final zero velocity")
         finally:
             self._teardown()
+        self._unregister()
+
+    def _unregister(self) -> None:
+        try:
+            atexit.unregister(self.close)
+        except Exception:
+            pass
 
     # -- commands (any thread) ---------------------------------------------------------------
     def start_motion(self, *, linear_x_mps: float, angular_z_radps: float, deadline_s: float) -> None:
@@ -268,8 +295,21 @@ class PupperBridge:
         except ValueError:
             return
         if isinstance(state, dict):
+            now = self._clock.now()
+            if self._sim_state_at is not None:  # smoothed, to know what "late" means at any --rate
+                self._sim_state_period_s += 0.2 * ((now - self._sim_state_at) - self._sim_state_period_s)
             self.sim_state = state
             self.sim_state_count += 1
+            self._sim_state_at = now
+
+    def sim_state_silence_s(self, *, minimum_s: float = 1.5, periods: float = 5.0) -> float | None:
+        """How long the simulator has been silent on ``pupper/sim_state`` if that is longer than
+        ``minimum_s`` and ``periods`` of its own publish period, else None. None too when no
+        simulator ever reported (a real robot has no such topic)."""
+        if self._sim_state_at is None:
+            return None
+        silence = self._clock.now() - self._sim_state_at
+        return silence if silence > max(minimum_s, periods * self._sim_state_period_s) else None
 
     def _on_timer(self) -> None:
         with self._lock:
@@ -331,6 +371,7 @@ class PupperBridge:
         except Exception:
             log.debug("ros2 bridge: teardown error", exc_info=True)
         finally:
-            shutdown_context(self._context)
-            self._executor = self._node = self._context = None
+            self._executor = self._node = None
             self._cmd_pub = self._hl_pub = None
+            shutdown_context(self._context)
+            self._context = None
