@@ -38,7 +38,7 @@ def test_started_is_written_before_the_robot_moves(clock, lines, tmp_path):
             super().start(command, spec)
 
     robot = KarelPupper(backend=Witness(clock=clock, echo=lines.append), clock=clock)
-    turn = Pipeline(parser=ScriptedParser("TURN_LEFT\nSIT"), robot=robot, history=log).say("x")
+    turn = Pipeline(parser=ScriptedParser("TURN_LEFT\nSIT"), robot=robot, history=log).say("turn left and sit")
     first = seen_at_start[0]
     assert [r["status"] for r in first] == ["STARTED"]
     assert first[0]["commands"] == ["TURN_LEFT", "SIT"] and first[0]["events"] == []
