@@ -49,6 +49,8 @@ def build_arg_parser() -> argparse.ArgumentParser:
     p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
     p.add_argument("--dry-run", action="store_true", help="compile and show the tree; execute nothing")
     p.add_argument("--render", metavar="PATH", type=Path, help="draw the tree to PATH (.dot; .svg/.png need Graphviz)")
+    p.add_argument("--plot", metavar="FILE", type=Path,
+                   help="draw the robot's path to FILE.svg|png (--backend sim or ros2; pip install 'pupper_bt[plot]')")
     p.add_argument("--config", metavar="FILE", type=Path, help="a commands_config.json to use instead of the packaged one")
     p.add_argument("--json", action="store_true", help="print exactly one JSON object on stdout")
     p.add_argument("--realtime", action="store_true",
@@ -142,6 +144,10 @@ def _show_plan(turn: Turn, out: _Printer) -> None:
 
 def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     config = load_config(args.config)
+    if args.plot is not None:
+        from .plot import check_plot
+
+        check_plot(args.plot, backend=args.backend)   # a bad --plot fails before anything moves
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()
     options: dict[str, Any] = {}
@@ -179,6 +185,12 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
             path = record_audio(args.record)
         turn = pipeline.plan_audio(path)
 
+    recorder = None
+    if args.plot is not None and not args.dry_run and turn.error_kind != "input":
+        from .plot import PathRecorder
+
+        recorder = PathRecorder(backend, clock=clock)
+        recorder.begin()
     _show_plan(turn, out)
     root = pipeline.tree(turn, name=name)
     if not args.quiet and turn.error_kind != "input":
@@ -187,6 +199,10 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     turn = pipeline.execute(turn, root=root, dry_run=args.dry_run, before_run=lambda: out.line("run:"))
     if turn.report is not None and turn.report.reason:
         out.note(f"{turn.report.status.lower()}: {turn.report.reason}")
+    if recorder is not None and turn.report is not None:
+        from .plot import plot_path
+
+        out.note(f"plot written to {plot_path(recorder.segments(), args.plot)}")
     if args.render is not None and turn.error_kind != "input":
         written = render(root, args.render, show_status=turn.report is not None)
         out.note("rendered " + ", ".join(str(p) for p in written))

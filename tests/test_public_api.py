@@ -57,7 +57,7 @@ def test_behaviours_and_core_never_import_rclpy_or_whisper_at_module_level():
 
 
 def test_library_never_prints():
-    allowed = {"run.py", "__main__.py", "mock.py", "evaluate.py", "sim.py", "sim_node.py"}
+    allowed = {"run.py", "__main__.py", "mock.py", "evaluate.py", "sim.py", "sim_node.py", "topic.py"}
     for path in PACKAGE.rglob("*.py"):
         if path.name in allowed:
             continue

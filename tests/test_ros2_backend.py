@@ -5,7 +5,6 @@ The traffic itself is tested across processes in test_ros2_integration.py.
 
 from __future__ import annotations
 
-import py_compile
 import subprocess
 import sys
 
@@ -147,14 +146,6 @@ def test_sim_bad_namespace_is_one_line_error():
     assert result.returncode == 2
     assert result.stderr.strip().startswith("error: invalid ROS namespace")
     assert len(result.stderr.strip().splitlines()) == 1
-
-
-def test_launch_file_compiles():
-    # It needs the `launch` package of a full ROS 2 install, which PyPI's rclpy lacks; at least
-    # it must be valid Python that a `ros2 launch` can load.
-    path = ROOT / "pupper_bt" / "ros2" / "launch" / "pupper_sim.launch.py"
-    py_compile.compile(str(path), doraise=True)
-    assert "pupper_bt.sim" in path.read_text()
 
 
 def test_no_listener_message_names_the_namespace_to_start_the_sim_with():

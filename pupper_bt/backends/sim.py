@@ -11,7 +11,9 @@ from typing import Callable
 
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
-from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
+from ..kinematics import (
+    IGNORED_SITTING_MESSAGE, STALE_AFTER_S, WAVE_S, KinematicModel, Pose, Segment, motion_names,
+)
 from .base import BaseBackend, Progress
 
 __all__ = ["SimBackend"]
@@ -27,7 +29,10 @@ class SimBackend(BaseBackend):
 
     ``echo`` (default None: silent) receives the lab simulator's line,
     ``pose x=0.20, y=0.00, theta=0.00, state=STAND``, whenever a command has changed the pose or
-    state: at the end of a motion, at a posture command, at a stop.
+    state: at the end of a motion, at a posture command, at a stop; and
+    ``ignored: sitting (MOVE_FORWARD); the robot moves only after STAND`` for a motion sent to a
+    sitting robot (see :mod:`pupper_bt.kinematics`). Segments are labelled with the config's
+    command names, and WAVE lasts the config's WAVE ``duration_s``.
     """
 
     name = "sim"
@@ -48,7 +53,11 @@ class SimBackend(BaseBackend):
     @property
     def model(self) -> KinematicModel:
         if self._model is None:
-            self._model = KinematicModel(start_s=self._clock.now(), stale_after_s=self._stale_after_s)
+            wave = self.config.commands.get("WAVE")
+            self._model = KinematicModel(
+                start_s=self._clock.now(), stale_after_s=self._stale_after_s,
+                wave_s=wave.duration_s if wave is not None else WAVE_S,
+                motion_names=motion_names(self.config))
         return self._model
 
     @property
@@ -56,9 +65,16 @@ class SimBackend(BaseBackend):
         """The simulated robot now."""
         return self.model.pose(self._clock.now())
 
+    def segments(self, *, after: int = 0) -> list[Segment]:
+        """Each command as the model saw it (see :class:`~pupper_bt.kinematics.Segment`)."""
+        return self.model.segments(after=after, now_s=self._clock.now())
+
     def describe(self) -> dict:
-        """``{"pose": {...}}``: the final pose as plain data, merged into the CLI's report."""
-        return {"pose": self.pose.to_dict()}
+        """``{"pose": {...}, "sim": {counts, segments}}``: the final pose, what the model
+        received, and each command's displacement, as plain data for the CLI's report."""
+        return {"pose": self.pose.to_dict(),
+                "sim": {**self.model.counts(),
+                        "segments": [s.to_dict() for s in self.model.segments()]}}
 
     # -- contract ---------------------------------------------------------------------------
     def poll(self, command: Command) -> Progress:
@@ -80,6 +96,9 @@ class SimBackend(BaseBackend):
         now = self._clock.now()
         if spec.kind == "motion":
             self._velocity(spec, now)
+            last = self.model.last_segment()
+            if last is not None and last.kind == "ignored" and self._echo is not None:
+                self._echo(IGNORED_SITTING_MESSAGE.format(label=last.label))
         elif spec.high_level:
             self.model.high_level(spec.high_level, now_s=now)
             self._say(now)

@@ -3,25 +3,33 @@
 Subscribes (relative to ``--namespace``):
 
 * ``/cmd_vel`` (geometry_msgs/Twist): ``linear.x`` m/s and ``angular.z`` rad/s; the other fields
-  are ignored. A Twist older than 0.5 s counts as zero.
-* ``/pupper/high_level_command`` (std_msgs/String): SIT, STAND, WAVE, STOP. STOP latches zero
-  velocity until the next non-zero Twist.
+  are ignored. A Twist older than 0.5 s counts as zero; a sitting robot ignores velocity (see
+  :mod:`pupper_bt.kinematics`).
+* ``/pupper/high_level_command`` (std_msgs/String): SIT, STAND, WAVE (a 2 s gesture, then STAND),
+  STOP. STOP latches zero velocity until the next non-zero Twist.
 
 Publishes at ``--rate`` Hz:
 
-* ``/pupper/sim_pose`` (geometry_msgs/Pose2D): x, y in metres, theta in radians, in the frame the
-  robot started in (x forward, y left, theta counter-clockwise).
+* ``/pupper/sim_pose`` (geometry_msgs/Pose2D): x, y in metres, theta in radians in (-pi, pi], in
+  the frame the robot started in (x forward, y left, theta counter-clockwise).
 * ``/pupper/sim_state`` (std_msgs/String, one JSON object): the pose plus ``state`` (STAND, SIT,
   WAVE, or STOP while latched), ``posture``, ``stopped``, the *effective* ``linear_x_mps`` and
-  ``angular_z_radps``, ``time_s`` (when it was computed), and what was received:
-  ``twists_received``, ``nonzero_twists_received``, ``last_twist`` ([linear.x, angular.z]),
-  ``last_twist_s``, ``high_level_received`` (the last 20).
-* ``/pupper/marker`` (visualization_msgs/Marker): an arrow at the pose, coloured by state, for RViz.
+  ``angular_z_radps``, ``time_s``; the counts of what arrived since the simulator started, never
+  truncated (:meth:`KinematicModel.counts`: ``velocity_commands``, ``nonzero_velocity_commands``,
+  ``ignored_sitting``, ``high_level_total``, ``high_level_counts``, ``unknown_high_level``,
+  ``segments_total``); ``segments``, the last 64 commands as the simulator saw them (body-frame
+  ``forward_m``/``left_m``/``turn_rad`` and world ``dx_m``/``dy_m``, see
+  :class:`~pupper_bt.kinematics.Segment`); and, as before, ``twists_received``,
+  ``nonzero_twists_received``, ``last_twist``, ``last_twist_s`` and ``high_level_received`` (the
+  last 20 names; use ``high_level_total``/``high_level_counts`` to count).
 
-It prints ``Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command.``
-and lines like ``pose x=0.00, y=0.00, theta=0.00, state=STAND`` whenever the state changes, the
-robot stops, or (while moving) once a second. The physics is :mod:`pupper_bt.kinematics`, the same
-model as ``--backend sim``.
+With the marker node (:mod:`pupper_bt.ros2.marker_node`, in this process unless ``--no-marker``)
+also ``/pupper/marker`` (visualization_msgs/Marker). It prints the lab's lines
+``Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command.``,
+``Pupper RViz marker node started.`` and ``pose x=0.00, y=0.00, theta=0.00, state=STAND``
+whenever the state changes, the robot stops, or (while moving) once a second. ``--plot FILE``
+draws the path of the whole session when the simulator ends. The physics is
+:mod:`pupper_bt.kinematics`, the same model as ``--backend sim``.
 """
 
 from __future__ import annotations
@@ -32,15 +40,17 @@ import math
 import signal
 import sys
 from collections import deque
+from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from ..clock import Clock, MonotonicClock, monotonic_from_system_ns
 from ..errors import PupperError
-from ..kinematics import STALE_AFTER_S, KinematicModel, Pose
+from ..kinematics import (
+    IGNORED_SITTING_MESSAGE, KEEP_SEGMENTS, STALE_AFTER_S, WAVE_S, KinematicModel, Pose,
+)
 from .runtime import (
     CMD_VEL_TOPIC,
     HIGH_LEVEL_TOPIC,
-    MARKER_TOPIC,
     SIM_POSE_TOPIC,
     SIM_STATE_TOPIC,
     init_context,
@@ -50,16 +60,10 @@ from .runtime import (
     shutdown_context,
 )
 
-__all__ = ["PupperSim", "main", "STARTED_MESSAGE"]
+__all__ = ["PupperSim", "main", "run_nodes", "strip_ros_args", "STARTED_MESSAGE"]
 
 STARTED_MESSAGE = "Pupper ROS2 simulator started. Listening on {cmd_vel} and {high_level}."
 
-_STATE_COLOURS = {  # RGBA for the marker
-    "STAND": (0.1, 0.8, 0.1, 1.0),
-    "SIT": (0.1, 0.4, 1.0, 1.0),
-    "WAVE": (1.0, 0.8, 0.0, 1.0),
-    "STOP": (0.9, 0.1, 0.1, 1.0),
-}
 _PRINT_WHILE_MOVING_S = 1.0
 
 
@@ -69,6 +73,8 @@ class PupperSim:
     All callbacks run in the one executor thread that spins the node, so the model needs no lock.
     ``echo`` receives each printed line (``print`` from :func:`main`); ``trace`` also echoes every
     received message with its receive time on ``clock`` (used by ``bench/bench_ros2.py``).
+    ``motion_names`` labels segments with command names (see :func:`kinematics.motion_names`);
+    ``keep_segments=None`` keeps every segment (for ``--plot``).
     """
 
     def __init__(
@@ -78,7 +84,9 @@ class PupperSim:
         namespace: str = "",
         rate_hz: float = 10.0,
         stale_after_s: float = STALE_AFTER_S,
-        frame_id: str = "odom",
+        wave_s: float = WAVE_S,
+        motion_names: dict | None = None,
+        keep_segments: int | None = KEEP_SEGMENTS,
         echo: Callable[[str], None] | None = print,
         trace: bool = False,
     ) -> None:
@@ -87,10 +95,11 @@ class PupperSim:
         self._clock = clock
         self.namespace = normalise_namespace(namespace)
         self.rate_hz = rate_hz
-        self.frame_id = frame_id
         self._echo = echo
         self._trace = trace
-        self.model = KinematicModel(start_s=clock.now(), stale_after_s=stale_after_s)
+        self.model = KinematicModel(start_s=clock.now(), stale_after_s=stale_after_s,
+                                    wave_s=wave_s, motion_names=motion_names,
+                                    keep_segments=keep_segments)
         self.twists_received = 0
         self.nonzero_twists_received = 0
         self.high_level_received: deque[str] = deque(maxlen=20)
@@ -100,6 +109,7 @@ class PupperSim:
         self._msgs: dict[str, Any] = {}
         self._last_printed: Pose | None = None
         self._last_printed_s = -math.inf
+        self._announced = 0
 
     # -- lifecycle --------------------------------------------------------------------------
     @property
@@ -114,16 +124,14 @@ class PupperSim:
         from geometry_msgs.msg import Pose2D, Twist
         from rclpy.node import Node
         from std_msgs.msg import String
-        from visualization_msgs.msg import Marker
 
-        self._msgs = {"Pose2D": Pose2D, "String": String, "Marker": Marker}
+        self._msgs = {"Pose2D": Pose2D, "String": String}
         node = Node("pupper_sim", namespace=self.namespace or None, context=context)
         qos = reliable_qos(10)
         node.create_subscription(Twist, CMD_VEL_TOPIC, self._on_twist, qos)
         node.create_subscription(String, HIGH_LEVEL_TOPIC, self._on_high_level, qos)
         self._pose_pub = node.create_publisher(Pose2D, SIM_POSE_TOPIC, qos)
         self._state_pub = node.create_publisher(String, SIM_STATE_TOPIC, qos)
-        self._marker_pub = node.create_publisher(Marker, MARKER_TOPIC, qos)
         node.create_timer(1.0 / self.rate_hz, self._on_timer)
         self._node = node
         return node
@@ -158,6 +166,10 @@ class PupperSim:
         self.model.command_velocity(linear_x_mps=v, angular_z_radps=w, now_s=now)
         if self._trace:
             self._say(f"recv cmd_vel t={now:.6f} linear_x={v:.3f} angular_z={w:.3f}")
+        last = self.model.last_segment()
+        if last is not None and last.kind == "ignored" and last.index != self._announced:
+            self._announced = last.index  # once per ignored motion, not per re-send
+            self._say(IGNORED_SITTING_MESSAGE.format(label=last.label))
 
     def _on_high_level(self, msg: Any, info: Any) -> None:
         now = self._arrival(info)
@@ -177,7 +189,9 @@ class PupperSim:
     # -- output -----------------------------------------------------------------------------
     def state_dict(self, pose: Pose) -> dict:
         data = pose.to_dict()
+        data.update(self.model.counts())
         data.update(
+            segments=[s.to_dict() for s in self.model.segments()[-KEEP_SEGMENTS:]],
             twists_received=self.twists_received,
             nonzero_twists_received=self.nonzero_twists_received,
             high_level_received=list(self.high_level_received),
@@ -195,25 +209,7 @@ class PupperSim:
         state_msg = self._msgs["String"]()
         state_msg.data = json.dumps(self.state_dict(pose), separators=(",", ":"))
         self._state_pub.publish(state_msg)
-        self._marker_pub.publish(self._marker(pose))
         self._maybe_print(pose)
-
-    def _marker(self, pose: Pose) -> Any:
-        marker = self._msgs["Marker"]()
-        marker.header.frame_id = self.frame_id
-        marker.header.stamp = self._node.get_clock().now().to_msg()
-        marker.ns = "pupper"
-        marker.id = 0
-        marker.type = marker.ARROW
-        marker.action = marker.ADD
-        marker.pose.position.x = pose.x_m
-        marker.pose.position.y = pose.y_m
-        marker.pose.orientation.z = math.sin(pose.theta_rad / 2.0)
-        marker.pose.orientation.w = math.cos(pose.theta_rad / 2.0)
-        marker.scale.x, marker.scale.y, marker.scale.z = 0.30, 0.08, 0.08
-        r, g, b, a = _STATE_COLOURS.get(pose.state, (0.5, 0.5, 0.5, 1.0))
-        marker.color.r, marker.color.g, marker.color.b, marker.color.a = r, g, b, a
-        return marker
 
     def _maybe_print(self, pose: Pose) -> None:
         last = self._last_printed
@@ -230,23 +226,47 @@ class PupperSim:
             self._echo(line)
 
 
-def _parse_args(argv: Sequence[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m pupper_bt.sim",
-        description="Pupper ROS 2 simulator: integrates /cmd_vel, follows "
-                    "/pupper/high_level_command, publishes /pupper/sim_pose, /pupper/sim_state "
-                    "and /pupper/marker.",
-    )
+def strip_ros_args(argv: Sequence[str]) -> list[str]:
+    """``argv`` without ``--ros-args ... [--]`` (what ``ros2 run``/``ros2 launch`` append)."""
+    out, skipping = [], False
+    for arg in argv:
+        if arg == "--ros-args":
+            skipping = True
+        elif skipping and arg == "--":
+            skipping = False
+        elif not skipping:
+            out.append(arg)
+    return out
+
+
+def _parse_args(argv: Sequence[str] | None, *, sim: bool, prog: str) -> argparse.Namespace:
+    if sim:
+        description = ("Pupper ROS 2 simulator: integrates /cmd_vel, follows "
+                       "/pupper/high_level_command, publishes /pupper/sim_pose, /pupper/sim_state "
+                       "and (with its marker node) /pupper/marker.")
+    else:
+        description = "Pupper RViz marker node: /pupper/sim_pose in, /pupper/marker out."
+    parser = argparse.ArgumentParser(prog=prog, description=description)
     parser.add_argument("--namespace", default="",
                         help="put every topic under /NAMESPACE/ (one of several robots)")
-    parser.add_argument("--rate", type=float, default=10.0,
-                        help="pose/state/marker publish rate in Hz (default 10)")
     parser.add_argument("--frame-id", default="odom", help="marker frame (default odom)")
-    parser.add_argument("--trace", action="store_true",
-                        help="print every received message with its receive time")
-    args = parser.parse_args(argv)
-    if not (0 < args.rate <= 1000):
+    if sim:
+        parser.add_argument("--rate", type=float, default=10.0,
+                            help="pose/state publish rate in Hz (default 10)")
+        parser.add_argument("--trace", action="store_true",
+                            help="print every received message with its receive time")
+        parser.add_argument("--no-marker", action="store_true",
+                            help="do not run the marker node in this process")
+        parser.add_argument("--plot", metavar="FILE", type=Path,
+                            help="draw the session's path to FILE (.svg or .png) on exit "
+                                 "(pip install 'pupper_bt[plot]')")
+        parser.add_argument("--config", metavar="FILE", type=Path,
+                            help="commands_config.json whose motions name the segments")
+    args = parser.parse_args(strip_ros_args(sys.argv[1:] if argv is None else argv))
+    if sim and not (0 < args.rate <= 1000):
         parser.error("--rate must be between 0 and 1000 Hz")
+    if sim and args.plot is not None and args.plot.suffix.lower() not in (".svg", ".png"):
+        parser.error("--plot FILE must end in .svg or .png")
     return args
 
 
@@ -254,14 +274,35 @@ def _raise_interrupt(signum: int, frame: Any) -> None:
     raise KeyboardInterrupt
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    args = _parse_args(argv)
+def _build(args: argparse.Namespace, *, sim: bool, marker: bool, echo) -> list:
+    """The node objects to run (nothing created yet)."""
+    from ..commands import load_config
+    from ..kinematics import motion_names
+    from .marker_node import PupperMarker
+
+    nodes: list = []
+    if sim:
+        config = load_config(args.config)
+        wave = config.commands.get("WAVE")  # a config without WAVE: the default length
+        nodes.append(PupperSim(
+            clock=MonotonicClock(), namespace=args.namespace, rate_hz=args.rate,
+            wave_s=wave.duration_s if wave is not None else WAVE_S,
+            motion_names=motion_names(config), echo=echo, trace=args.trace,
+            keep_segments=None if args.plot is not None else KEEP_SEGMENTS))
+    if marker:
+        nodes.append(PupperMarker(namespace=args.namespace, frame_id=args.frame_id, echo=echo))
+    return nodes
+
+
+def run_nodes(argv: Sequence[str] | None, *, sim: bool, marker: bool, prog: str) -> int:
+    """Run the simulator and/or the marker node in this process until Ctrl+C or SIGTERM."""
+    args = _parse_args(argv, sim=sim, prog=prog)
+    marker = marker and not getattr(args, "no_marker", False)
     # rclpy runs without signal handlers (see runtime.py): SIGTERM ends us like Ctrl+C does.
     signal.signal(signal.SIGTERM, _raise_interrupt)
     echo = lambda line: print(line, flush=True)  # noqa: E731 - a pipe must see lines at once
     try:
-        sim = PupperSim(clock=MonotonicClock(), namespace=args.namespace, rate_hz=args.rate,
-                        frame_id=args.frame_id, echo=echo, trace=args.trace)
+        nodes = _build(args, sim=sim, marker=marker, echo=echo)
         context = init_context()
     except PupperError as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -270,11 +311,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     executor = None
     try:
-        node = sim.open(context)
         executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        echo(sim.started_message)
-        sim._on_timer()  # the first pose line and message at once, not one period later
+        for node in nodes:
+            executor.add_node(node.open(context))
+        for node in nodes:
+            echo(node.started_message)
+        if sim:
+            nodes[0]._on_timer()  # the first pose line and message at once, not one period later
         while context.ok():
             # A bounded wait returns to Python often, so Ctrl+C / SIGTERM are seen promptly.
             executor.spin_once(timeout_sec=0.1)
@@ -284,7 +327,27 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             if executor is not None:
                 executor.shutdown(timeout_sec=1.0)
-            sim.close()
+            for node in nodes:
+                node.close()
         finally:
             shutdown_context(context)
+    if sim and args.plot is not None:
+        return _plot_session(nodes[0], args.plot)
     return 0
+
+
+def _plot_session(sim: PupperSim, path: Path) -> int:
+    from ..plot import plot_path
+
+    try:
+        written = plot_path(sim.model.segments(), path, title="python -m pupper_bt.sim session")
+    except PupperError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"plot written to {written}", flush=True)
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m pupper_bt.sim``: the simulator and its marker node in one process."""
+    return run_nodes(argv, sim=True, marker=True, prog="python -m pupper_bt.sim")

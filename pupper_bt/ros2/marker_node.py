@@ -1,0 +1,113 @@
+"""The RViz marker node: ``/pupper/sim_pose`` in, ``/pupper/marker`` out.
+
+A separate node, as in the lab's package (``ros2 run llm_pupper_sim pupper_marker_node``), so the
+simulator never waits on visualisation. It subscribes (relative to ``--namespace``)
+``/pupper/sim_pose`` (geometry_msgs/Pose2D) and ``/pupper/sim_state`` (std_msgs/String, JSON; only
+for the colour of the state) and publishes, for every pose, ``/pupper/marker``
+(visualization_msgs/Marker): an arrow at the pose in ``--frame-id`` (default ``odom``), green
+standing, blue sitting, yellow waving, red stopped. It prints ``Pupper RViz marker node started.``
+
+``python -m pupper_bt.sim`` runs this node in the simulator's process (``--no-marker`` to leave
+it out); the lab package's launch file starts it as its own process.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import Any, Callable
+
+from .runtime import MARKER_TOPIC, SIM_POSE_TOPIC, SIM_STATE_TOPIC, normalise_namespace, reliable_qos
+
+__all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "STATE_COLOURS", "main"]
+
+MARKER_STARTED_MESSAGE = "Pupper RViz marker node started."
+
+STATE_COLOURS = {  # RGBA
+    "STAND": (0.1, 0.8, 0.1, 1.0),
+    "SIT": (0.1, 0.4, 1.0, 1.0),
+    "WAVE": (1.0, 0.8, 0.0, 1.0),
+    "STOP": (0.9, 0.1, 0.1, 1.0),
+}
+
+
+class PupperMarker:
+    """Turns poses into RViz markers. Construction does nothing; :meth:`open` creates the node."""
+
+    def __init__(self, *, namespace: str = "", frame_id: str = "odom",
+                 echo: Callable[[str], None] | None = print) -> None:
+        self.namespace = normalise_namespace(namespace)
+        self.frame_id = frame_id
+        self._echo = echo
+        self.state = "STAND"
+        self.markers_published = 0
+        self._node: Any = None
+        self._marker_type: Any = None
+        self._pub: Any = None
+
+    @property
+    def started_message(self) -> str:
+        return MARKER_STARTED_MESSAGE
+
+    def open(self, context: Any) -> Any:
+        """Create the node on ``context``; return it."""
+        from geometry_msgs.msg import Pose2D
+        from rclpy.node import Node
+        from std_msgs.msg import String
+        from visualization_msgs.msg import Marker
+
+        self._marker_type = Marker
+        node = Node("pupper_marker", namespace=self.namespace or None, context=context)
+        qos = reliable_qos(10)
+        node.create_subscription(Pose2D, SIM_POSE_TOPIC, self._on_pose, qos)
+        node.create_subscription(String, SIM_STATE_TOPIC, self._on_state, qos)
+        self._pub = node.create_publisher(Marker, MARKER_TOPIC, qos)
+        self._node = node
+        return node
+
+    def close(self) -> None:
+        if self._node is not None:
+            self._node.destroy_node()
+            self._node = None
+
+    def _on_state(self, msg: Any) -> None:
+        try:
+            state = json.loads(msg.data).get("state")
+        except (ValueError, AttributeError):
+            return
+        if isinstance(state, str):
+            self.state = state
+
+    def _on_pose(self, msg: Any) -> None:
+        if self._node is None:
+            return
+        self._pub.publish(self.marker(msg.x, msg.y, msg.theta))
+        self.markers_published += 1
+
+    def marker(self, x_m: float, y_m: float, theta_rad: float) -> Any:
+        marker = self._marker_type()
+        marker.header.frame_id = self.frame_id
+        marker.header.stamp = self._node.get_clock().now().to_msg()
+        marker.ns = "pupper"
+        marker.id = 0
+        marker.type = marker.ARROW
+        marker.action = marker.ADD
+        marker.pose.position.x = float(x_m)
+        marker.pose.position.y = float(y_m)
+        marker.pose.orientation.z = math.sin(theta_rad / 2.0)
+        marker.pose.orientation.w = math.cos(theta_rad / 2.0)
+        marker.scale.x, marker.scale.y, marker.scale.z = 0.30, 0.08, 0.08
+        r, g, b, a = STATE_COLOURS.get(self.state, (0.5, 0.5, 0.5, 1.0))
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = r, g, b, a
+        return marker
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m pupper_bt.ros2.marker_node`` / ``ros2 run llm_pupper_sim pupper_marker_node``."""
+    from .sim_node import run_nodes
+
+    return run_nodes(argv, sim=False, marker=True, prog="pupper_marker_node")
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
