@@ -127,16 +127,19 @@ def plot_path(segments: Sequence[Segment], path: str | Path, *, title: str | Non
         pad = 0.15 * span
         ax.set_xlim(min(xs) - pad, max(xs) + pad)
         ax.set_ylim(min(ys) - pad, max(ys) + pad)
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x (m, forward at start)")
         ax.set_ylabel("y (m, left at start)")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)
-        ax.set_title(title or f"Pupper path: {motions} motion(s), end x={last[0]:.2f} "
-                              f"y={last[1]:.2f} theta={last[2]:.2f}", fontsize=9)
+        ignored = sum(1 for seg in segments if seg.kind == "ignored")
+        ax.set_title(title or f"Pupper path: {motions} motion(s)"
+                              + (f", {ignored} ignored" if ignored else "")
+                              + f"; end x={last[0]:.2f} y={last[1]:.2f} theta={last[2]:.2f}",
+                     fontsize=9)
         path.parent.mkdir(parents=True, exist_ok=True)
         try:
-            fig.savefig(path, format=path.suffix.lower()[1:], metadata={"Date": None}
+            fig.savefig(path, format=path.suffix.lower()[1:], bbox_inches="tight", metadata={"Date": None}
                         if path.suffix.lower() == ".svg" else None)
         except OSError as exc:
             raise InputError(f"cannot write the plot {path}: {exc.strerror or exc}") from exc

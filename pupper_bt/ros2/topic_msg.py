@@ -23,8 +23,11 @@ __all__ = ["message_class", "type_name", "fill_message", "parse_values", "messag
 
 _TYPE = re.compile(r"^([A-Za-z][A-Za-z0-9_]*)/(?:(msg)/)?([A-Z][A-Za-z0-9_]*)$")
 _FLOATS = {"float", "double", "float32", "float64", "long double"}
-_INTS = {"int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "char",
-         "octet", "byte"}
+_INTS = {  # name: (lowest, highest)
+    **{f"int{b}": (-(2 ** (b - 1)), 2 ** (b - 1) - 1) for b in (8, 16, 32, 64)},
+    **{f"uint{b}": (0, 2 ** b - 1) for b in (8, 16, 32, 64)},
+    "char": (0, 255), "octet": (0, 255), "byte": (0, 255),
+}
 _STRINGS = {"string", "wstring"}
 _SEQUENCE = re.compile(r"^sequence<(.+?)(?:, ?\d+)?>$")
 _ARRAY = re.compile(r"^(.+)\[(\d+)\]$")
@@ -87,6 +90,10 @@ def _scalar(value: Any, kind: str, where: str) -> Any:
     if kind in _INTS:
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value != int(value):
             raise InputError(f"{where} is an integer ({kind}): give a whole number, not {value!r}")
+        low, high = _INTS[kind]
+        if not low <= int(value) <= high:
+            raise InputError(f"bad value {value!r} for {where} ({kind}): it must be between "
+                             f"{low} and {high}")
         return int(value)
     if kind == "boolean" or kind == "bool":
         if not isinstance(value, bool):

@@ -1,0 +1,233 @@
+"""The lab's ROS 2 package, as the handout builds and uses it (Route B), over real DDS.
+
+``colcon build --packages-select llm_pupper_sim`` runs (colcon and ament_package from PyPI) in a
+copy of the repository's ``src/`` so the checkout gets no build/ install/ log/; then the
+installed console scripts are started from ``install/llm_pupper_sim/lib/llm_pupper_sim`` (where
+``ros2 run`` looks) in the environment ``source install/setup.bash`` makes, and driven with the
+handout's own ``ros2 topic`` strings through ``python -m pupper_bt.topic``. ``ros2 launch`` needs
+the ``launch`` package, which is not on PyPI: the launch file is imported against a stub of
+``launch``/``launch_ros`` that records what it would start.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import types
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import ROOT
+from tests.test_ros2_integration import Proc, ros_env
+
+pytest.importorskip("rclpy")
+pytest.importorskip("geometry_msgs.msg")
+
+PACKAGE = ROOT / "src" / "llm_pupper_sim"
+BIN = Path(sys.executable).parent
+STARTED = "Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command."
+MARKER_STARTED = "Pupper RViz marker node started."
+FIRST_POSE = "pose x=0.00, y=0.00, theta=0.00, state=STAND"
+FORWARD = "{linear: {x: 0.2, y: 0.0, z: 0.0}, angular: {x: 0.0, y: 0.0, z: 0.0}}"
+TURN = "{linear: {x: 0.0, y: 0.0, z: 0.0}, angular: {x: 0.0, y: 0.0, z: 0.8}}"
+
+
+def colcon() -> str:
+    found = shutil.which("colcon", path=f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}")
+    if found is None:
+        pytest.skip("colcon is not installed: pip install 'pupper_bt[colcon]'")
+    return found
+
+
+@pytest.fixture(scope="module")
+def workspace(tmp_path_factory) -> Path:
+    """A copy of the repository's src/ built with the handout's command; returns its root."""
+    root = tmp_path_factory.mktemp("lab_9_fall_2025")
+    shutil.copytree(PACKAGE, root / "src" / "llm_pupper_sim")
+    env = {**os.environ, "PATH": f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"}
+    result = subprocess.run([colcon(), "build", "--packages-select", "llm_pupper_sim"], cwd=root,
+                            env=env, capture_output=True, text=True, timeout=300,
+                            stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "Finished <<< llm_pupper_sim" in result.stdout
+    return root
+
+
+def sourced_env(root: Path) -> dict[str, str]:
+    """The environment after ``source install/setup.bash``, in a fresh ROS domain."""
+    base = ros_env()
+    result = subprocess.run(["bash", "-c", "source install/setup.bash && env -0"], cwd=root,
+                            env=base, capture_output=True, timeout=60, check=True)
+    env = dict(item.split("=", 1) for item in result.stdout.decode().split("\0") if "=" in item)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])  # this checkout
+    return env
+
+
+def test_colcon_build_makes_the_handouts_workspace(workspace):
+    for name in ("build", "install", "log"):
+        assert (workspace / name).is_dir(), name
+    assert (workspace / "install" / "setup.bash").is_file()
+    install = workspace / "install" / "llm_pupper_sim"
+    # Where `ros2 run llm_pupper_sim NAME` and `ros2 launch llm_pupper_sim ...` look.
+    for script in ("pupper_sim_node", "pupper_marker_node"):
+        assert os.access(install / "lib" / "llm_pupper_sim" / script, os.X_OK), script
+    assert (install / "share" / "ament_index" / "resource_index" / "packages" / "llm_pupper_sim").is_file()
+    assert (install / "share" / "llm_pupper_sim" / "launch" / "pupper_sim.launch.py").is_file()
+    assert (install / "share" / "llm_pupper_sim" / "package.xml").is_file()
+    env = sourced_env(workspace)
+    assert str(install) in env["AMENT_PREFIX_PATH"].split(os.pathsep)
+
+
+def test_package_xml_is_format_3_with_the_lab_dependencies():
+    root = ET.parse(PACKAGE / "package.xml").getroot()
+    assert root.get("format") == "3" and root.findtext("name") == "llm_pupper_sim"
+    assert {e.text for e in root.iter("exec_depend")} == {
+        "rclpy", "geometry_msgs", "std_msgs", "visualization_msgs", "launch_ros"}
+    assert root.find("export").findtext("build_type") == "ament_python"
+    assert "script_dir=$base/lib/llm_pupper_sim" in (PACKAGE / "setup.cfg").read_text()
+
+
+def _stub_launch(monkeypatch) -> list[dict]:
+    """Stand-ins for ``launch`` and ``launch_ros.actions`` that record the nodes asked for."""
+    nodes: list[dict] = []
+
+    class LaunchDescription:
+        def __init__(self, entities=()):
+            self.entities = list(entities)
+
+    class Node:
+        def __init__(self, **kwargs):
+            nodes.append(kwargs)
+
+    launch = types.ModuleType("launch")
+    launch.LaunchDescription = LaunchDescription
+    launch_ros = types.ModuleType("launch_ros")
+    actions = types.ModuleType("launch_ros.actions")
+    actions.Node = Node
+    launch_ros.actions = actions
+    for name, module in (("launch", launch), ("launch_ros", launch_ros),
+                         ("launch_ros.actions", actions)):
+        monkeypatch.setitem(sys.modules, name, module)
+    return nodes
+
+
+def test_the_installed_launch_file_starts_both_installed_executables(workspace, monkeypatch):
+    nodes = _stub_launch(monkeypatch)
+    share = workspace / "install" / "llm_pupper_sim" / "share" / "llm_pupper_sim"
+    spec = importlib.util.spec_from_file_location("pupper_sim_launch", share / "launch" / "pupper_sim.launch.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    description = module.generate_launch_description()
+    assert len(description.entities) == 2
+    assert {(n["package"], n["executable"]) for n in nodes} == {
+        ("llm_pupper_sim", "pupper_sim_node"), ("llm_pupper_sim", "pupper_marker_node")}
+    assert all(n.get("output") == "screen" for n in nodes)  # the handout reads their lines
+    lib = workspace / "install" / "llm_pupper_sim" / "lib" / "llm_pupper_sim"
+    assert all((lib / n["executable"]).is_file() for n in nodes)
+
+
+def topic(env, *args: str, timeout_s: float = 30.0) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "pupper_bt.topic", *args], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=timeout_s,
+                          stdin=subprocess.DEVNULL)
+
+
+def last_pose(sim: Proc) -> tuple[float, float, float, str]:
+    line = [line for _, line in sim.drain() if line.startswith("pose ")][-1]
+    fields = dict(part.split("=") for part in line.removeprefix("pose ").split(", "))
+    return float(fields["x"]), float(fields["y"]), float(fields["theta"]), fields["state"]
+
+
+def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
+    env = sourced_env(workspace)
+    lib = workspace / "install" / "llm_pupper_sim" / "lib" / "llm_pupper_sim"
+    sim = Proc([str(lib / "pupper_sim_node")], env)
+    marker = Proc([str(lib / "pupper_marker_node")], env)
+    try:
+        assert sim.wait_line(lambda l: l.startswith("Pupper"))[1] == STARTED
+        assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
+        assert marker.wait_line(lambda l: l.strip() != "")[1] == MARKER_STARTED
+
+        listed = topic(env, "list")
+        assert listed.returncode == 0, listed.stderr
+        for name in ("/cmd_vel", "/pupper/high_level_command", "/pupper/sim_pose", "/pupper/marker"):
+            assert name in listed.stdout.splitlines(), listed.stdout
+
+        # `ros2 topic pub --rate 10 /cmd_vel ...`: let it run for a few seconds, then Ctrl+C.
+        pub = Proc([sys.executable, "-m", "pupper_bt.topic", "pub", "--rate", "10", "/cmd_vel",
+                    "geometry_msgs/msg/Twist", FORWARD], env)
+        pub.wait_line(lambda l: l.startswith("publishing #20:"), timeout_s=30)
+        pub.end()
+        assert pub.popen.returncode == 0, pub.stderr
+        sim.wait_line(lambda l: l.startswith("pose x=") and not l.startswith("pose x=0.00"))
+        stopped = topic(env, "pub", "--once", "/pupper/high_level_command", "std_msgs/msg/String",
+                        "{data: 'STOP'}")
+        assert stopped.returncode == 0, stopped.stderr
+        assert "publishing #1: std_msgs.msg.String(data='STOP')" in stopped.stdout
+        sim.wait_line(lambda l: l.endswith("state=STOP"))
+        x, y, theta, _ = last_pose(sim)
+        assert x >= 0.3 and y == 0.0 and theta == 0.0   # >= 20 Twists at 0.2 m/s: >= 2 s
+
+        pub = Proc([sys.executable, "-m", "pupper_bt.topic", "pub", "--rate", "10", "/cmd_vel",
+                    "geometry_msgs/msg/Twist", TURN], env)
+        pub.wait_line(lambda l: l.startswith("publishing #10:"), timeout_s=30)
+        pub.end()
+        sim.wait_line(lambda l: l.startswith("pose") and "theta=0.00" not in l)
+
+        echoed = topic(env, "echo", "/pupper/sim_pose", "--once")
+        assert echoed.returncode == 0, echoed.stderr
+        fields = dict(line.split(": ") for line in echoed.stdout.splitlines() if ": " in line)
+        assert float(fields["x"]) == pytest.approx(x, abs=0.006) and float(fields["theta"]) > 0.5
+        assert echoed.stdout.rstrip().endswith("---")
+        drawn = topic(env, "echo", "/pupper/marker", "--once")
+        assert drawn.returncode == 0, drawn.stderr
+        assert "frame_id: odom" in drawn.stdout and "ns: pupper" in drawn.stdout
+
+        sat = topic(env, "pub", "--once", "/pupper/high_level_command", "std_msgs/msg/String",
+                    "{data: 'SIT'}")
+        assert sat.returncode == 0, sat.stderr
+        assert sim.wait_line(lambda l: l.endswith("state=SIT"))[1].startswith(f"pose x={x:.2f}")
+    finally:
+        for proc in (sim, marker):
+            proc.end()
+    assert sim.popen.returncode == 0 and marker.popen.returncode == 0, sim.stderr + marker.stderr
+
+
+def test_python_m_pupper_bt_sim_prints_all_three_start_lines_and_serves_the_marker():
+    env = ros_env()
+    sim = Proc([sys.executable, "-m", "pupper_bt.sim"], env)
+    try:
+        assert sim.wait_line(lambda l: l.startswith("Pupper ROS2"))[1] == STARTED
+        assert sim.wait_line(lambda l: l.startswith("Pupper RViz"))[1] == MARKER_STARTED
+        assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
+        drawn = topic(env, "echo", "/pupper/marker", "--once")
+        assert drawn.returncode == 0 and "frame_id: odom" in drawn.stdout, drawn.stderr
+    finally:
+        sim.end()
+
+
+def test_the_simulator_plots_its_session_on_exit(tmp_path):
+    env = ros_env()
+    out = tmp_path / "session.svg"
+    sim = Proc([sys.executable, "-m", "pupper_bt.sim", "--no-marker", "--plot", str(out)], env)
+    try:
+        sim.wait_line(lambda l: l.startswith("pose"))
+        sent = topic(env, "pub", "--times", "10", "--rate", "10", "/cmd_vel",
+                     "geometry_msgs/msg/Twist", FORWARD)
+        assert sent.returncode == 0, sent.stderr
+        sim.wait_line(lambda l: l.startswith("pose x=") and not l.startswith("pose x=0.00"))
+        sim.popen.send_signal(signal.SIGINT)   # Ctrl+C: then it draws (matplotlib takes seconds)
+        assert sim.popen.wait(timeout=60) == 0, sim.stderr
+        sim._reader.join(timeout=5)
+    finally:
+        sim.end()
+    assert any(line == f"plot written to {out}" for _, line in sim.drain())
+    from tests.test_plot import svg_paths, svg_texts
+
+    assert "segment-1" in svg_paths(out) and "1 MOVE_FORWARD" in svg_texts(out)
