@@ -259,8 +259,9 @@ def _build_arg_parser() -> argparse.ArgumentParser:
     p.add_argument("--wav-dir", type=Path, help="wav files named after the cases (e.g. turn_left_and_sit.wav)")
     p.add_argument("--espeak-voice", default="en-us")
     p.add_argument("--whisper-model")
-    p.add_argument("--backend", choices=["mock", "ros2"], default="mock",
-                   help="ros2 adds what the ROS 2 simulator did (start python -m pupper_bt.sim first)")
+    p.add_argument("--backend", choices=["mock", "sim", "ros2"], default="mock",
+                   help="sim (in-process) or ros2 (start python -m pupper_bt.sim first) adds what "
+                        "the simulator did, with a path plot per row in OUT/plots/")
     p.add_argument("--namespace", default="")
     return p
 
@@ -278,7 +279,7 @@ def main(argv: list[str] | None = None) -> int:
         markdown, table, accuracy = text_table(rows)
         written = _write(args.out, "parser_comparison", markdown, table, "Parser comparison")
         print(markdown)
-        if args.voice or args.backend == "ros2":
+        if args.voice or args.backend in ("sim", "ros2"):
             from .evaluate_live import run_live_tables  # lazy: speech model, rclpy
 
             for stem, table_md, table_rows, title in run_live_tables(cases, args=args, llm=llm, config=config):

@@ -9,6 +9,8 @@ after the validated commands ran: pose change, state change, and whether any mot
 from __future__ import annotations
 
 import argparse
+import logging
+import os
 import re
 import shutil
 import subprocess
@@ -17,11 +19,14 @@ from pathlib import Path
 from typing import Sequence
 
 from .commands import CommandConfig
-from .errors import BackendError, InputError
+from .errors import BackendError, InputError, PupperError
+from .kinematics import Segment, wrap_angle
 from .evaluate import Case, VoiceRow, ask, evaluate_voice, voice_table
 from .parsers.base import Parser
 
 __all__ = ["synthesize", "describe_change", "SimObserver", "run_live_tables"]
+
+log = logging.getLogger("pupper_bt")
 
 _SETTLE_STATES = 2          # simulator reports to wait for after a plan (10 Hz by default)
 _SETTLE_TIMEOUT_S = 2.0
@@ -42,51 +47,124 @@ def synthesize(text: str, path: Path, *, voice: str = "en-us") -> Path:
     return path
 
 
-def describe_change(before: dict | None, after: dict | None) -> str:
-    """What the simulator did between two of its state reports, in the lab table's words."""
+def _signed(value: float) -> str:
+    """``+0.20``; never ``-0.00``."""
+    return f"{0.0 if abs(value) < 0.005 else value:+.2f}"
+
+
+def _segment_text(seg: Segment) -> str:
+    if seg.kind == "high_level":
+        gesture = seg.duration_s or 0.0
+        return f"received {seg.label}" + (f" ({gesture:.1f} s gesture)" if gesture > 0 else "")
+    if seg.kind == "ignored":
+        return f"{seg.label} ignored: {seg.reason}"
+    return (f"{seg.label}: forward {_signed(seg.forward_m)} m, left {_signed(seg.left_m)} m, "
+            f"turn {_signed(seg.turn_rad)} rad")
+
+
+def describe_change(before: dict | None, after: dict | None,
+                    segments: Sequence[Segment] | None = None) -> str:
+    """What the simulator did between two of its state reports, in the lab table's words.
+
+    First each command as the simulator saw it (``segments``): a motion's displacement in the
+    robot's frame at its start (``MOVE_FORWARD: forward +0.20 m, left +0.00 m, turn +0.00 rad``),
+    ``received SIT`` for a high-level command, ``MOVE_FORWARD ignored: sitting``; then the change
+    of the world pose (``pose x +0.20 m, y +0.00 m``, ``theta +0.80 rad``, wrapped), the state
+    change, and ``no motion received`` when no non-zero velocity arrived. Counts come from the
+    simulator's untruncated counters, so a long session reports as truthfully as a short one.
+    """
     if after is None:
         return "(no report from the simulator: is python -m pupper_bt.sim running?)"
     before = before or {}
-    parts = []
+    parts = [_segment_text(seg) for seg in segments or ()]
+    if segments is None:  # a simulator without segments: name what arrived from the counts
+        was, now = before.get("high_level_counts", {}), after.get("high_level_counts", {})
+        parts += [f"received {name}" + (f" x{now[name] - was.get(name, 0)}"
+                                        if now[name] - was.get(name, 0) > 1 else "")
+                  for name in sorted(now) if now[name] > was.get(name, 0)]
     dx = after.get("x_m", 0.0) - before.get("x_m", 0.0)
     dy = after.get("y_m", 0.0) - before.get("y_m", 0.0)
-    dtheta = after.get("theta_rad", 0.0) - before.get("theta_rad", 0.0)
+    dtheta = wrap_angle(after.get("theta_rad", 0.0) - before.get("theta_rad", 0.0))
     if abs(dx) >= 0.005 or abs(dy) >= 0.005:
-        parts.append(f"pose x {dx:+.2f} m, y {dy:+.2f} m")
+        parts.append(f"pose x {_signed(dx)} m, y {_signed(dy)} m")
     if abs(dtheta) >= 0.005:
-        parts.append(f"theta {dtheta:+.2f} rad")
-    heard = after.get("high_level_received", [])[len(before.get("high_level_received", [])):]
-    if heard:
-        parts.append("received " + ", ".join(heard))
+        parts.append(f"theta {_signed(dtheta)} rad")
     if before.get("state") != after.get("state"):
         parts.append(f"state {before.get('state', '?')} -> {after.get('state')}")
-    moved = after.get("nonzero_twists_received", 0) - before.get("nonzero_twists_received", 0)
-    if moved == 0:
+    key = "nonzero_velocity_commands" if "nonzero_velocity_commands" in after \
+        else "nonzero_twists_received"
+    if after.get(key, 0) - before.get(key, 0) == 0:
         parts.append("no motion received")
     return "; ".join(parts)
 
 
 class SimObserver:
-    """Reads the simulator's reports through a KarelPupper(mode="sim")'s bridge."""
+    """Runs validated commands on a simulator and reads back what it reported: the in-process
+    model of a SimBackend, or ``/pupper/sim_state`` through a KarelPupper(mode="sim")'s bridge.
 
-    def __init__(self, robot) -> None:
+    A row that finds the robot sitting sends STAND first and says so: each case is written for a
+    standing robot, and a sitting one ignores velocity (see :mod:`pupper_bt.kinematics`).
+    With ``plot_dir`` each :meth:`run` also draws its path to ``plot_dir/NAME.svg`` and the
+    description ends with a markdown link to it (relative to ``link_base``).
+    """
+
+    def __init__(self, robot, *, plot_dir: Path | None = None,
+                 link_base: Path | None = None) -> None:
         self.robot = robot
+        self.plot_dir = plot_dir
+        self.link_base = link_base
 
     def _fresh(self, reports: int) -> dict | None:
         """The simulator's state after ``reports`` more reports (or whatever came within 2 s)."""
-        bridge, clock = self.robot.backend.bridge, self.robot.clock
+        backend = self.robot.backend
+        if backend.name == "sim":
+            return {**backend.pose.to_dict(), **backend.model.counts()}
+        bridge, clock = backend.bridge, self.robot.clock
         target = bridge.sim_state_count + reports
         deadline = clock.now() + _SETTLE_TIMEOUT_S
         while bridge.sim_state_count < target and clock.now() < deadline:
             clock.sleep(0.02)
         return bridge.sim_state
 
-    def run(self, commands: Sequence[str]) -> str:
-        """Run validated ``commands`` on the simulator and say what it did."""
+    def _segments(self, before: dict | None, after: dict | None) -> list[Segment] | None:
+        first = int((before or {}).get("segments_total", 0))
+        backend = self.robot.backend
+        if backend.name == "sim":
+            return backend.segments(after=first)
+        if after is None or "segments" not in after:
+            return None
+        return [Segment.from_dict(s) for s in after["segments"] if s["index"] > first]
+
+    def run(self, commands: Sequence[str], *, name: str | None = None) -> str:
+        """Run validated ``commands`` on the simulator and say what it did (and, given a
+        ``name`` and a ``plot_dir``, draw it to ``NAME.svg``)."""
         self.robot.backend.connect()
         before = self._fresh(1)
+        prefix = ""
+        if before is not None and before.get("posture") == "SIT":
+            # Each row starts standing, as its case assumes: a sitting robot ignores velocity.
+            self.robot.run(["STAND"])
+            before = self._fresh(1)
+            prefix = "(was sitting: STAND sent first) "
         self.robot.run(list(commands))
-        return describe_change(before, self._fresh(_SETTLE_STATES))
+        after = self._fresh(_SETTLE_STATES)
+        segments = self._segments(before, after)
+        text = prefix + describe_change(before, after, segments)
+        if self.plot_dir is not None and name is not None and segments is not None:
+            text += self._plot(segments, name)
+        return text
+
+    def _plot(self, segments: Sequence[Segment], name: str) -> str:
+        from .plot import plot_path
+
+        path = self.plot_dir / f"{slug(name)}.svg"
+        try:
+            plot_path(segments, path, title=name)
+        except PupperError as exc:  # e.g. no matplotlib: the table is still worth having
+            log.warning("evaluate: no plot for %r: %s", name, exc)
+            return ""
+        link = os.path.relpath(path, self.link_base) if self.link_base else str(path)
+        return f" ([path]({Path(link).as_posix()}))"
 
 
 def _transcriber(args: argparse.Namespace, config: CommandConfig):
@@ -100,18 +178,30 @@ def run_live_tables(cases: Sequence[Case], *, args: argparse.Namespace, llm: Par
     """[(file stem, markdown, csv rows, title)] for the simulator and/or voice tables asked for."""
     tables = []
     robot = observer = None
+    out = getattr(args, "out", None)
+    plots = None if out is None or getattr(args, "no_plots", False) else Path(out) / "plots"
     try:
-        if args.backend == "ros2":
+        if args.backend in ("sim", "ros2"):
             from .karel import KarelPupper
 
-            robot = KarelPupper("sim", config=config, namespace=args.namespace)
-            observer = SimObserver(robot)
+            if args.backend == "sim":
+                from .backends.sim import SimBackend
+                from .clock import FakeClock
+
+                clock = FakeClock()
+                robot = KarelPupper(backend=SimBackend(clock=clock, config=config), clock=clock,
+                                    config=config, echo=None)
+                title = "Text commands on the in-process simulator (--backend sim)"
+            else:
+                robot = KarelPupper("sim", config=config, namespace=args.namespace)
+                title = "Text commands on the ROS 2 simulator"
+            observer = SimObserver(robot, plot_dir=plots, link_base=Path(out) if out else None)
             try:
                 robot.backend.connect()
             except BackendError as exc:
                 raise BackendError(f"{exc} (needed for --backend ros2)") from exc
             tables.append(("simulator_pipeline", *_sim_table(cases, llm, config, observer),
-                           "Text commands on the ROS 2 simulator"))
+                           title))
         if args.voice:
             tables.append(("voice_pipeline", *_voice(cases, args, llm, config, observer),
                            "Voice pipeline"))
@@ -124,11 +214,12 @@ def run_live_tables(cases: Sequence[Case], *, args: argparse.Namespace, llm: Par
 def _sim_table(cases, llm, config, observer) -> tuple[str, list[list[str]]]:
     header = ["Input command", "LLM output", "Validated commands", "Simulator behavior"]
     body = []
-    for case in cases:
+    for number, case in enumerate(cases, 1):
         answer = ask(llm, case.command, config=config)
         commands = answer.commands if answer.commands is not None else ("STOP",)
         raw = answer.raw.replace("\n", ", ") if answer.raw is not None else f"({answer.error})"
-        body.append([case.command, raw, ", ".join(commands), observer.run(commands)])
+        body.append([case.command, raw, ", ".join(commands),
+                     observer.run(commands, name=f"{number} {case.command}")])
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
     return "\n".join(lines) + "\n", [header, *body]
