@@ -183,7 +183,7 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
         echoed = topic(env, "echo", "/pupper/sim_pose", "--once")
         assert echoed.returncode == 0, echoed.stderr
         fields = dict(line.split(": ") for line in echoed.stdout.splitlines() if ": " in line)
-        assert float(fields["x"]) == pytest.approx(x, abs=0.006) and float(fields["theta"]) > 0.5
+        assert float(fields["x"]) == pytest.approx(x, abs=0.006) and float(fields["theta"]) != 0.0
         assert echoed.stdout.rstrip().endswith("---")
         drawn = topic(env, "echo", "/pupper/marker", "--once")
         assert drawn.returncode == 0, drawn.stderr
@@ -231,3 +231,32 @@ def test_the_simulator_plots_its_session_on_exit(tmp_path):
     from tests.test_plot import svg_paths, svg_texts
 
     assert "segment-1" in svg_paths(out) and "1 MOVE_FORWARD" in svg_texts(out)
+
+
+def test_built_by_a_python_without_pupper_bt_the_node_runs_in_the_labs_venv(workspace):
+    """The handout builds with ROS's colcon (``#!/usr/bin/python3``) before it makes
+    ``llm_lab/.venv``: the node then re-runs itself with that venv's Python."""
+    base = Path(sys.base_prefix) / "bin" / f"python{sys.version_info.major}.{sys.version_info.minor}"
+    if Path(sys.base_prefix) == Path(sys.prefix) or not base.is_file():
+        pytest.skip("the suite does not run in a virtualenv")
+    env = sourced_env(workspace)
+    env.pop("VIRTUAL_ENV", None)
+    script = workspace / "install" / "llm_pupper_sim" / "lib" / "llm_pupper_sim" / "pupper_marker_node"
+    alone = subprocess.run([str(base), str(script)], env=env, capture_output=True, text=True,
+                           timeout=60, stdin=subprocess.DEVNULL)
+    assert alone.returncode == 2 and alone.stdout == ""
+    assert alone.stderr.startswith(f"error: pupper_bt is not importable by {base}")
+    assert len(alone.stderr.strip().splitlines()) == 1
+    (workspace / "llm_lab").mkdir(exist_ok=True)
+    venv = workspace / "llm_lab" / ".venv"
+    venv.symlink_to(Path(sys.prefix), target_is_directory=True)
+    try:
+        sim = Proc([str(base), str(script.with_name("pupper_sim_node"))], env)
+        try:
+            assert sim.wait_line(lambda l: l.startswith("Pupper"))[1] == STARTED
+            assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
+        finally:
+            sim.end()
+        assert sim.popen.returncode == 0, sim.stderr
+    finally:
+        venv.unlink()

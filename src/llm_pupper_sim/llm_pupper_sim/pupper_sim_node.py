@@ -2,20 +2,17 @@
 
 The physics, topics and printed lines are pupper_bt's (:mod:`pupper_bt.ros2.sim_node`), the same
 model as ``python -m pupper_bt.sim`` and ``--backend sim``; this package only gives them the
-lab's ROS 2 names. pupper_bt must be importable (``pip install -e .`` in the venv that runs ROS).
+lab's ROS 2 names. pupper_bt is found as :mod:`llm_pupper_sim._pupper_bt` explains.
 """
 
 import sys
 
+from llm_pupper_sim._pupper_bt import run
 
-def main(argv=None):
-    try:
-        from pupper_bt.ros2.sim_node import run_nodes
-    except ImportError as exc:
-        print(f"error: pupper_bt is not importable ({exc}): pip install -e <repository root> "
-              f"in this Python", file=sys.stderr)
-        return 2
-    return run_nodes(argv, sim=True, marker=False, prog="pupper_sim_node")
+
+def main():
+    return run(sim=True, marker=False, prog="pupper_sim_node",
+               module_args=["pupper_bt.sim", "--no-marker"])
 
 
 if __name__ == "__main__":
