@@ -116,3 +116,44 @@ def test_the_plot_of_the_same_run_is_the_same_file(tmp_path):
         assert run_cli("--text", "move forward and turn left", "--backend", "sim", "--parser",
                        "rules", "--no-history", "-q", "--plot", str(out)).returncode == 0
     assert a.read_bytes() == b.read_bytes()
+
+
+def test_cli_ros2_plot_is_drawn_from_the_real_simulators_segments(tmp_path):
+    pytest.importorskip("rclpy")
+    from tests.test_ros2_integration import Proc, ros_env
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+
+    env = ros_env()
+    sim = Proc([sys.executable, "-m", "pupper_bt.sim", "--no-marker"], env)
+    out = tmp_path / "ros2.svg"
+    try:
+        sim.wait_line(lambda l: l.startswith("pose"))
+        # Something already happened on this simulator: the plot shows this run only.
+        first = subprocess.run([sys.executable, "-m", "pupper_bt.run", "--backend", "ros2",
+                                "--parser", "rules", "--no-history", "-q", "--text", "turn right"],
+                               cwd=ROOT, env=env, capture_output=True, text=True, timeout=120,
+                               stdin=subprocess.DEVNULL)
+        assert first.returncode == 0, first.stderr
+        result = subprocess.run([sys.executable, "-m", "pupper_bt.run", "--backend", "ros2",
+                                 "--parser", "rules", "--no-history", "--json", "--plot", str(out),
+                                 "--text", "move forward and turn left"], cwd=ROOT, env=env,
+                                capture_output=True, text=True, timeout=120,
+                                stdin=subprocess.DEVNULL)
+    finally:
+        sim.end()
+    assert result.returncode == 0, result.stderr
+    state = json.loads(result.stdout)["ros2"]["sim_state"]
+    paths = svg_paths(out)
+    segments = sorted(k for k in paths if k.startswith("segment-"))
+    assert len(segments) == 2, segments             # not the earlier turn right
+    forward, turn = (paths[k] for k in segments)
+    texts = svg_texts(out)
+    assert any(t.endswith(" MOVE_FORWARD") for t in texts) and any(t.endswith(" TURN_LEFT") for t in texts)
+    # The forward step starts facing -0.8 rad (after the earlier turn right).
+    (x0, y0), (x1, y1) = forward[0], forward[-1]
+    assert math.atan2(-(y1 - y0), x1 - x0) == pytest.approx(-0.8, abs=0.12)
+    assert turn[0] == pytest.approx(turn[-1]) and turn[0] == pytest.approx(forward[-1])
+    assert state["theta_rad"] == pytest.approx(0.0, abs=0.2)

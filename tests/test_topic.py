@@ -99,3 +99,24 @@ def test_echo_without_a_publisher_says_what_to_start(capsys, monkeypatch):
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1
     assert err[0].startswith("error: no publisher on /pupper/nothing_here after 0.3 s")
+
+
+def test_every_topic_command_in_the_readmes_parses_and_builds_its_message():
+    import re
+    import shlex
+
+    from pupper_bt.topic import build_arg_parser
+    from tests.conftest import ROOT
+
+    found = 0
+    for readme in (ROOT / "README.md", ROOT / "llm_lab" / "README.md"):
+        for line in readme.read_text(encoding="utf-8").splitlines():
+            match = re.search(r"(?:python -m pupper_bt\.topic|ros2 topic) (pub .*|echo .*|list(?: .*)?)$",
+                              line.split("  #")[0].strip().strip("`|"))
+            if not match or "..." in match[1]:
+                continue
+            args = build_arg_parser().parse_args(shlex.split(match[1].split("`")[0]))
+            if args.verb == "pub":
+                build(args.message_type, args.values)
+            found += 1
+    assert found >= 6
