@@ -305,7 +305,13 @@ class KinematicModel:
             self._advance(now_s)
         live = {s.index: self._snapshot(s) for s in (self._open, self._open_wave, self._ignoring)
                 if s is not None}
-        return [live.get(s.index, s) for s in self._segments if s.index > after]
+        found = []
+        for segment in reversed(self._segments):  # numbered in order: stop at the first old one
+            if segment.index <= after:
+                break
+            found.append(live.get(segment.index, segment))
+        found.reverse()
+        return found
 
     def last_segment(self) -> Segment | None:
         """The newest segment (as of now), or None."""

@@ -194,4 +194,9 @@ class PathRecorder:
         if not state or "segments" not in state:
             raise BackendError("nothing to plot: no simulator report on /pupper/sim_state "
                                "(a real robot sends none; run python -m pupper_bt.sim)")
-        return [Segment.from_dict(s) for s in state["segments"] if s["index"] > self._after]
+        found = [Segment.from_dict(s) for s in state["segments"] if s["index"] > self._after]
+        if found and found[0].index > self._after + 1:
+            log.warning("plot: the simulator reports its last %d commands; the first %d of this "
+                        "run are not drawn", len(state["segments"]),
+                        found[0].index - self._after - 1)
+        return found

@@ -110,6 +110,7 @@ class PupperSim:
         self._last_printed: Pose | None = None
         self._last_printed_s = -math.inf
         self._announced = 0
+        self._segment_cache: dict[int, dict] = {}
 
     # -- lifecycle --------------------------------------------------------------------------
     @property
@@ -191,7 +192,7 @@ class PupperSim:
         data = pose.to_dict()
         data.update(self.model.counts())
         data.update(
-            segments=[s.to_dict() for s in self.model.segments()[-KEEP_SEGMENTS:]],
+            segments=self._segment_dicts(),
             twists_received=self.twists_received,
             nonzero_twists_received=self.nonzero_twists_received,
             high_level_received=list(self.high_level_received),
@@ -199,6 +200,20 @@ class PupperSim:
             last_twist=list(self.last_twist) if self.last_twist is not None else None,
         )
         return data
+
+    def _segment_dicts(self) -> list[dict]:
+        """The last 64 segments as plain data; a finished one is converted once (10-50 Hz)."""
+        out, cache = [], {}
+        recent = self.model.counts()["segments_total"] - KEEP_SEGMENTS
+        for seg in self.model.segments(after=max(0, recent)):
+            data = self._segment_cache.get(seg.index) if seg.end_s is not None else None
+            if data is None:
+                data = seg.to_dict()
+            if seg.end_s is not None:
+                cache[seg.index] = data
+            out.append(data)
+        self._segment_cache = cache
+        return out
 
     def _publish(self, pose: Pose) -> None:
         if self._node is None:
