@@ -14,7 +14,8 @@ or ``--times N``; like ``ros2 topic pub`` it prints ``publishing #N: <message>``
 ``--once``/``--times`` it first waits (up to ``--wait-s``, default 5) for a subscriber, so the
 message is not lost. The message is YAML, set field by field through the message's field types
 (:mod:`pupper_bt.ros2.topic_msg`). ``echo`` prints each message as YAML followed by ``---``.
-``list`` waits ``--spin-time`` seconds for discovery and prints every topic, sorted. Bad input
+``list`` waits ``--spin-time`` seconds (1.5) for discovery, and on while the list still changes
+(up to 5 s), and prints every topic, sorted. Bad input
 (an unknown type, field or value, malformed YAML, a topic with no publisher) is one line on
 stderr and exit code 2. QoS is reliable, volatile, depth 10, matching the simulator and bridge.
 """
@@ -38,8 +39,8 @@ def build_arg_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="verb", required=True, metavar="{list,echo,pub}")
     lst = sub.add_parser("list", help="print the topics that exist now")
     lst.add_argument("-t", "--show-types", action="store_true", help="also print each type")
-    lst.add_argument("--spin-time", type=float, default=1.0,
-                     help="seconds to wait for discovery (default 1)")
+    lst.add_argument("--spin-time", type=float, default=1.5,
+                     help="seconds to wait for discovery, then on while it changes (default 1.5)")
     echo = sub.add_parser("echo", help="print the messages on a topic")
     echo.add_argument("topic_name")
     echo.add_argument("message_type", nargs="?", help="e.g. geometry_msgs/msg/Pose2D "
@@ -108,8 +109,16 @@ class _Session:
 
 def _list(args: argparse.Namespace) -> int:
     with _Session() as s:
+        # Discovery trickles in per participant: wait --spin-time, then on while the list still
+        # changes (each change buys 0.5 s more), for at most 5 s in all.
         s.spin_for(max(0.0, args.spin_time))
         topics = sorted(s.node.get_topic_names_and_types())
+        for _ in range(int(max(0.0, 5.0 - args.spin_time) / 0.5)):
+            s.spin_for(0.5)
+            latest = sorted(s.node.get_topic_names_and_types())
+            if latest == topics:
+                break
+            topics = latest
     for name, types in topics:
         print(f"{name} [{', '.join(types)}]" if args.show_types else name, flush=True)
     return 0

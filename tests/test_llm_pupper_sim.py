@@ -12,6 +12,7 @@ the ``launch`` package, which is not on PyPI: the launch file is imported agains
 from __future__ import annotations
 
 import importlib.util
+import json
 import os
 import shutil
 import signal
@@ -22,6 +23,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+import yaml
 
 from tests.conftest import ROOT
 from tests.test_ros2_integration import Proc, ros_env
@@ -193,6 +195,19 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
                     "{data: 'SIT'}")
         assert sat.returncode == 0, sat.stderr
         assert sim.wait_line(lambda l: l.endswith("state=SIT"))[1].startswith(f"pose x={x:.2f}")
+        # Sitting, the simulator ignores velocity and says so (the handout is silent here).
+        sent = topic(env, "pub", "--times", "5", "--rate", "10", "/cmd_vel",
+                     "geometry_msgs/msg/Twist", FORWARD)
+        assert sent.returncode == 0, sent.stderr
+        sim.wait_line(lambda l: l == "ignored: sitting (MOVE_FORWARD); the robot moves only after STAND")
+        sat_x = last_pose(sim)[0]
+        state = topic(env, "echo", "/pupper/sim_state", "--once")
+        data = json.loads(yaml.safe_load(state.stdout.split("\n---")[0])["data"])
+        assert data["ignored_sitting"] >= 5 and data["x_m"] == pytest.approx(sat_x, abs=0.006)
+        assert data["high_level_counts"] == {"STOP": 1, "SIT": 1}
+        assert [s["label"] for s in data["segments"]] == [
+            "MOVE_FORWARD", "STOP", "TURN_LEFT", "SIT", "MOVE_FORWARD"]
+        assert data["segments"][-1]["kind"] == "ignored"
     finally:
         for proc in (sim, marker):
             proc.end()
