@@ -32,6 +32,8 @@ log = logging.getLogger("pupper_bt")
 PLOT_SUFFIXES = (".svg", ".png")
 _SETTLE_REPORTS = 2        # simulator reports to wait for after a run (10 Hz by default)
 _SETTLE_TIMEOUT_S = 2.0
+_NO_REPORT = ("--plot has nothing to draw from: no simulator report on /pupper/sim_state within "
+              "2 s (a real robot sends none; drop --plot, or run python -m pupper_bt.sim)")
 
 
 def path_points(segment: Segment, *, step_rad: float = 0.05,
@@ -184,7 +186,9 @@ class PathRecorder:
             raise InputError(f"--plot works with --backend sim or ros2, not {self._backend.name}")
         self._backend.connect()
         state = self._fresh_state(1)
-        self._after = int(state.get("segments_total", 0)) if state else 0
+        if not state or "segments_total" not in state:  # a real robot: say so before it moves
+            raise BackendError(_NO_REPORT)
+        self._after = int(state["segments_total"])
 
     def segments(self) -> list[Segment]:
         """The segments of the run since :meth:`begin`."""
@@ -192,8 +196,7 @@ class PathRecorder:
             return self._backend.segments(after=self._after)
         state = self._fresh_state(_SETTLE_REPORTS)
         if not state or "segments" not in state:
-            raise BackendError("nothing to plot: no simulator report on /pupper/sim_state "
-                               "(a real robot sends none; run python -m pupper_bt.sim)")
+            raise BackendError(_NO_REPORT)
         found = [Segment.from_dict(s) for s in state["segments"] if s["index"] > self._after]
         if found and found[0].index > self._after + 1:
             log.warning("plot: the simulator reports its last %d commands; the first %d of this "

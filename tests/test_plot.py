@@ -157,3 +157,32 @@ def test_cli_ros2_plot_is_drawn_from_the_real_simulators_segments(tmp_path):
     assert math.atan2(-(y1 - y0), x1 - x0) == pytest.approx(-0.8, abs=0.12)
     assert turn[0] == pytest.approx(turn[-1]) and turn[0] == pytest.approx(forward[-1])
     assert state["theta_rad"] == pytest.approx(0.0, abs=0.2)
+
+
+def test_ros2_plot_without_a_simulator_fails_before_anything_moves(tmp_path):
+    """A real robot listens on /cmd_vel but reports nothing to draw from: one line, no motion."""
+    pytest.importorskip("rclpy")
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT
+    from tests.test_ros2_integration import Proc, ros_env
+
+    env = ros_env()
+    robot = Proc([sys.executable, "-m", "pupper_bt.topic", "echo", "/cmd_vel",
+                  "geometry_msgs/msg/Twist"], env)   # stands in for the robot's subscriber
+    out = tmp_path / "robot.svg"
+    try:
+        result = subprocess.run([sys.executable, "-m", "pupper_bt.run", "--backend", "ros2",
+                                 "--parser", "rules", "--no-history", "--plot", str(out),
+                                 "--text", "move forward"], cwd=ROOT, env=env,
+                                capture_output=True, text=True, timeout=120,
+                                stdin=subprocess.DEVNULL)
+    finally:
+        robot.end()
+    assert result.returncode == 2, result.stderr
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert errors == [result.stderr.strip().splitlines()[-1]] and len(errors) == 1
+    assert "no simulator report on /pupper/sim_state" in errors[0]
+    heard = [line for _, line in robot.drain()]
+    assert "x: 0.2" not in heard and not out.exists()
