@@ -33,7 +33,8 @@ pytest.importorskip("geometry_msgs.msg")
 
 PACKAGE = ROOT / "src" / "llm_pupper_sim"
 BIN = Path(sys.executable).parent
-STARTED = "Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command."
+STARTED = "Pupper ROS2 simulator started."
+LISTENING = "Listening on /cmd_vel and /pupper/high_level_command."
 MARKER_STARTED = "Pupper RViz marker node started."
 FIRST_POSE = "pose x=0.00, y=0.00, theta=0.00, state=STAND"
 FORWARD = "{linear: {x: 0.2, y: 0.0, z: 0.0}, angular: {x: 0.0, y: 0.0, z: 0.0}}"
@@ -152,8 +153,9 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
     sim = Proc([str(lib / "pupper_sim_node")], env)
     marker = Proc([str(lib / "pupper_marker_node")], env)
     try:
-        assert sim.wait_line(lambda l: l.startswith("Pupper"))[1] == STARTED
-        assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
+        assert sim.wait_line(lambda l: l.strip() != "")[1] == STARTED
+        assert sim.wait_line(lambda l: l.strip() != "")[1] == LISTENING
+        assert sim.wait_line(lambda l: l.strip() != "")[1] == FIRST_POSE
         assert marker.wait_line(lambda l: l.strip() != "")[1] == MARKER_STARTED
 
         listed = topic(env, "list")
@@ -218,9 +220,8 @@ def test_python_m_pupper_bt_sim_prints_all_three_start_lines_and_serves_the_mark
     env = ros_env()
     sim = Proc([sys.executable, "-m", "pupper_bt.sim"], env)
     try:
-        assert sim.wait_line(lambda l: l.startswith("Pupper ROS2"))[1] == STARTED
-        assert sim.wait_line(lambda l: l.startswith("Pupper RViz"))[1] == MARKER_STARTED
-        assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
+        lines = [sim.wait_line(lambda l: l.strip() != "")[1] for _ in range(4)]
+        assert lines == [STARTED, LISTENING, MARKER_STARTED, FIRST_POSE]  # as the handout shows
         drawn = topic(env, "echo", "/pupper/marker", "--once")
         assert drawn.returncode == 0 and "frame_id: odom" in drawn.stdout, drawn.stderr
     finally:
@@ -269,6 +270,7 @@ def test_built_by_a_python_without_pupper_bt_the_node_runs_in_the_labs_venv(work
         sim = Proc([str(base), str(script.with_name("pupper_sim_node"))], env)
         try:
             assert sim.wait_line(lambda l: l.startswith("Pupper"))[1] == STARTED
+            assert sim.wait_line(lambda l: l.startswith("Listening"))[1] == LISTENING
             assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
         finally:
             sim.end()

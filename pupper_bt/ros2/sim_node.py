@@ -25,7 +25,7 @@ Publishes at ``--rate`` Hz:
 
 With the marker node (:mod:`pupper_bt.ros2.marker_node`, in this process unless ``--no-marker``)
 also ``/pupper/marker`` (visualization_msgs/Marker). It prints the lab's lines
-``Pupper ROS2 simulator started. Listening on /cmd_vel and /pupper/high_level_command.``,
+``Pupper ROS2 simulator started.``, ``Listening on /cmd_vel and /pupper/high_level_command.``,
 ``Pupper RViz marker node started.`` and ``pose x=0.00, y=0.00, theta=0.00, state=STAND``
 whenever the state changes, the robot stops, or (while moving) once a second. ``--plot FILE``
 draws the path of the whole session when the simulator ends. The physics is
@@ -62,7 +62,8 @@ from .runtime import (
 
 __all__ = ["PupperSim", "main", "run_nodes", "strip_ros_args", "STARTED_MESSAGE"]
 
-STARTED_MESSAGE = "Pupper ROS2 simulator started. Listening on {cmd_vel} and {high_level}."
+# Two lines, as the handout shows them.
+STARTED_MESSAGE = "Pupper ROS2 simulator started.\nListening on {cmd_vel} and {high_level}."
 
 _PRINT_WHILE_MOVING_S = 1.0
 
