@@ -21,6 +21,7 @@ bench:
 	$(PY) bench/bench_console.py
 	$(PY) bench/bench_signals.py --runs 10
 	$(PY) bench/bench_llm_deadline.py
+	$(PY) bench/bench_lab_tools.py
 
 renders:
 	@for t in trees/*.json; do $(PY) -m pupper_bt.run --tree $$t --dry-run --render $${t%.json}.dot -q --no-history; done
