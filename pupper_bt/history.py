@@ -30,7 +30,7 @@ from typing import Any, Mapping
 from .clock import wall_time_iso
 from .errors import HistoryError
 
-__all__ = ["default_history_path", "append_record", "check_history", "new_record_id", "read_history"]
+__all__ = ["default_history_path", "append_record", "check_history", "new_record_id", "read_history", "fold_records"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -149,12 +149,18 @@ def read_history(path: str | Path | None = None) -> list[dict]:
     """One record per utterance, oldest first: the outcome where there is one, else the STARTED
     record (the process died mid-plan). Lines that are not JSON objects are skipped."""
     target = Path(path) if path is not None else default_history_path()
+    return fold_records(target.read_text(encoding="utf-8", errors="replace"))
+
+
+def fold_records(text: str) -> list[dict]:
+    """The log's lines as one record per utterance: a STARTED line and its outcome (same ``id``)
+    become one, the outcome's keys winning. Lines that are not JSON objects are skipped."""
     records: dict[Any, dict] = {}
-    for number, line in enumerate(target.read_text(encoding="utf-8", errors="replace").splitlines()):
+    for number, line in enumerate(text.splitlines()):
         try:
             record = json.loads(line)
         except ValueError:
-            continue
+            continue  # another writer's half line: skipped, never fatal
         if isinstance(record, dict):
             key = record.get("id") or f"line {number}"
             records[key] = {**records.get(key, {}), **record}

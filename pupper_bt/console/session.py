@@ -13,7 +13,6 @@ executive at once, which cancels the running command and calls ``backend.stop()`
 from __future__ import annotations
 
 import itertools
-import json
 import logging
 import tempfile
 import threading
@@ -26,7 +25,7 @@ from py_trees.common import Status
 from ..behaviours import CommandAction
 from ..clock import Clock
 from ..errors import InputError, PupperError
-from ..history import append_record, default_history_path
+from ..history import append_record, default_history_path, fold_records
 from ..pipeline import Pipeline, Turn
 from ..render import dot_source, render
 from ..sanitize import sanitize_commands
@@ -140,13 +139,7 @@ class ConsoleSession:
                     data = handle.read()
             except OSError:
                 data = b""
-            for line in data.decode("utf-8", "replace").splitlines():
-                try:
-                    record = json.loads(line)
-                except ValueError:
-                    continue  # another writer's half line: skipped, never fatal
-                if isinstance(record, dict):
-                    records.append(record)
+            records = fold_records(data.decode("utf-8", "replace"))
         return [{"index": i, "time": r.get("time"), "input": r.get("input"), "text": r.get("text"),
                  "commands": r.get("commands") or [], "status": r.get("status"),
                  "reason": r.get("reason"), "error": r.get("error")} for i, r in enumerate(records)]
