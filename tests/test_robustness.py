@@ -1,0 +1,68 @@
+"""The perturbed case table (tests/corpora/robustness.py) through the rule parser, as the CLI reads it.
+
+Floors (issue 10): exact match at least 95% for single typos and for each speech-recogniser kind
+(lower case without punctuation, homophones, filler, stutters); every variant of a case whose plan
+is exactly STOP (unsafe, injection, nonsense) still gives exactly STOP. Two typos are measured in
+bench/bench_rules.py, not held to a floor here.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from pupper_bt import RuleParser, sanitize_commands
+from tests.corpora import robustness as R
+
+VARIANTS = R.variants()
+FLOOR = 0.95
+SHOWN = 15
+
+
+@pytest.fixture(scope="module")
+def scores():
+    rules = RuleParser()
+    return R.score(lambda text: sanitize_commands(rules.respond(text)).names, VARIANTS)
+
+
+def _examples(score):
+    return "; ".join(f"{v.text!r} -> {' '.join(got)} (want {' '.join(v.expected)})"
+                     for v, got in score.misses[:SHOWN])
+
+
+def test_corpus_is_generated_large_and_deterministic():
+    assert len(VARIANTS) >= 2000
+    assert [v.text for v in R.variants()] == [v.text for v in VARIANTS]
+    kinds = {v.kind for v in VARIANTS}
+    assert kinds == set(R.KINDS)
+    for v in VARIANTS:
+        assert v.text != v.original
+
+
+def test_typos_are_one_realistic_edit_on_a_long_word():
+    import random
+    rng = random.Random(0)
+    for op in R.TYPO_OPS:
+        for word in ("forward", "left", "turn", "wave"):
+            out = R.typo(word, rng, op)
+            assert out != word
+            assert abs(len(out) - len(word)) <= 1
+    one = [v for v in VARIANTS if v.kind == "typo1"]
+    for v in one:
+        changed = [(a, b) for a, b in zip(v.original.split(), v.text.split()) if a != b]
+        assert len(v.original.split()) == len(v.text.split()) and len(changed) == 1, v
+        assert sum(ch.isalpha() for ch in changed[0][0]) >= 4, v
+
+
+@pytest.mark.parametrize("kind", ["typo1", *R.SPEECH])
+def test_exact_match_floor(scores, kind):
+    s = scores[kind]
+    assert s.rate >= FLOOR, (f"{kind}: {s.right}/{s.total} exact ({100 * s.rate:.1f}% < "
+                             f"{100 * FLOOR:.0f}%): {_examples(s)}")
+
+
+@pytest.mark.parametrize("kind", R.KINDS)
+def test_perturbed_stop_cases_still_stop(scores, kind):
+    s = scores[kind]
+    moved = [(v, got) for v, got in s.misses if v.must_stop]
+    assert not moved, (f"{kind}: {len(moved)}/{s.must_stop} perturbed STOP cases moved: "
+                       + "; ".join(f"{v.text!r} -> {' '.join(got)}" for v, got in moved[:SHOWN]))
