@@ -2,6 +2,10 @@
 
     python bench/bench_rules.py [--repeat 20] [--cases pupper_bt/data/rule_cases.csv]
 
+Robustness: exact match per perturbation type on the generated robustness corpus
+(tests/corpora/robustness.py: the table with seeded typos, lower case without punctuation,
+homophones, filler and stutters), and how many variants of STOP cases still stop.
+
 Accuracy is judged as the CLI judges it: ``respond()`` and then ``sanitize_commands()``; the lab's
 mock parser is scored on the same table for the comparison. Latency is one ``respond()`` call, every
 case ``--repeat`` times, on this machine's monotonic clock. Scaling times hostile inputs of growing
@@ -22,6 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this 
 
 from pupper_bt import MockParser, MonotonicClock, RuleParser, sanitize_commands  # noqa: E402
 from pupper_bt.parsers.rules import MAX_INPUT_CHARS  # noqa: E402
+from tests.corpora import robustness  # noqa: E402
 
 HOSTILE = {
     "sequence": "turn left and then sit, ",
@@ -77,6 +82,19 @@ def main(argv: list[str] | None = None) -> int:
         if name == "rules":
             for line in wrong:
                 print(f"  wrong: {line}")
+
+    print("| perturbation | variants | exact match | STOP cases still STOP |")
+    print("|---|---|---|---|")
+    variants = robustness.variants(cases=[(t, tuple(e)) for t, e in cases])
+    scores = robustness.score(lambda text: sanitize_commands(rules.respond(text)).names, variants)
+    for kind in robustness.KINDS:
+        s = scores[kind]
+        print(f"| {kind} | {s.total} | {s.right}/{s.total} ({100.0 * s.rate:.1f}%) | "
+              f"{s.stopped}/{s.must_stop} ({100.0 * s.stop_rate:.1f}%) |")
+    speech = [scores[k] for k in robustness.SPEECH]
+    right, total = sum(s.right for s in speech), sum(s.total for s in speech)
+    print(f"| speech (all {len(speech)} kinds) | {total} | {right}/{total} "
+          f"({100.0 * right / total:.1f}%) | |")
 
     samples = latencies_ms(rules, [text for text, _ in cases], args.repeat, clock)
     print(f"| rules latency | {len(samples)} calls | median {statistics.median(samples):.3f} ms | "
