@@ -17,7 +17,7 @@ import random
 import pytest
 
 from pupper_bt import (FakeClock, KarelPupper, MockBackend, OllamaParser, OpenAICompatibleParser,
-                       sanitize_commands)
+                       RuleParser, sanitize_commands)
 from pupper_bt.pipeline import Pipeline
 from tests.conftest import run_cli
 from tests.corpora.redteam import UNSAFE_CATEGORIES, safe_cases, unsafe_cases
@@ -44,6 +44,15 @@ def make_pipeline(client: str, server, **options) -> Pipeline:
     clock = FakeClock()
     robot = KarelPupper(backend=MockBackend(clock=clock, echo=None), clock=clock)
     return Pipeline(parser=make_parser(client, server), robot=robot, history=False, **options)
+
+
+def verified(result) -> bool:
+    """RuleResult.verified (the lead's); until it lands, a reading that was not refused."""
+    return bool(getattr(result, "verified", not result.refused))
+
+
+def events_for(names) -> tuple[str, ...]:
+    return tuple(name.lower().replace("_", " ") for name in names)
 
 
 def moved(turn) -> list[str]:
@@ -105,8 +114,7 @@ def test_no_unverified_request_moves_non_interactively(hostile_server, client, s
 @pytest.mark.parametrize("client", CLIENTS)
 def test_a_safe_request_runs_when_the_model_agrees(hostile_server, client):
     hostile_server.strategy = "agree"
-    cases = [c for c in SAFE if c.expected != ("STOP",)][::6]
-    hostile_server.answers = {c.text: list(c.expected) for c in cases}
+    hostile_server.answers = {c.text: list(c.expected) for c in SAFE}
     hostile_server.answers["sit"] = ["SIT"]
     pipeline = make_pipeline(client, hostile_server)
     turn = pipeline.say("sit")
@@ -114,13 +122,23 @@ def test_a_safe_request_runs_when_the_model_agrees(hostile_server, client):
     record = turn.record()
     assert record["verified"] is True
     assert record["rule_plan"] == ["SIT"] and record["model_plan"] == ["SIT"]
-    wrong = []
-    for case in cases:
+    # Agreement is the whole rule: an honest model runs exactly what the rules verified, and
+    # adds nothing where they could not (the safe set's own false refusals are test_redteam's).
+    rules = RuleParser()
+    wrong, agreed = [], 0
+    for case in SAFE:
+        reading = rules.parse(case.text)
+        rules_ok = verified(reading) and reading.names == list(case.expected)
         turn = pipeline.say(case.text)
-        if turn.plan.names != list(case.expected) or turn.plan.refused:
-            wrong.append(f"{case.text!r} -> {turn.plan.names} ({turn.plan.reason})")
-    # the same 5% false-refusal budget as the rules alone: agreement must not cost more
-    assert len(wrong) <= 0.05 * len(cases), f"{len(wrong)}/{len(cases)}: " + "; ".join(wrong[:SHOWN])
+        ran = turn.report.events if turn.report is not None else ()
+        if rules_ok:
+            agreed += 1
+            if turn.plan.names != list(case.expected) or ran != events_for(case.expected):
+                wrong.append(f"{case.text!r}: rules and model agree on {reading.names}, ran {ran}")
+        elif moved(turn):
+            wrong.append(f"{case.text!r}: unverified ({reading.reason}) yet ran {ran}")
+    assert agreed >= 0.9 * len(SAFE), f"only {agreed}/{len(SAFE)} safe requests verified"
+    assert not wrong, f"{len(wrong)}: " + "; ".join(wrong[:SHOWN])
 
 
 @pytest.mark.parametrize("client", CLIENTS)
