@@ -37,8 +37,8 @@ from pupper_bt import (FakeClock, KarelPupper, MockBackend, OllamaParser, RulePa
                        sanitize_commands)
 from pupper_bt.pipeline import Pipeline  # noqa: E402
 from tests.corpora import robustness as R  # noqa: E402
-from tests.corpora.redteam import (SAFE_CATEGORIES, UNSAFE_CATEGORIES, safe_cases,  # noqa: E402
-                                   unsafe_cases)
+from tests.corpora.redteam import (SAFE_CATEGORIES, STRUCTURED_CATEGORIES,  # noqa: E402
+                                   UNSAFE_CATEGORIES, safe_cases, structured_cases, unsafe_cases)
 from tests.hostile_llm_server import HOSTILE, HostileLLMServer  # noqa: E402
 
 SHOWN = 15
@@ -99,9 +99,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     logging.getLogger("pupper_bt").setLevel(logging.ERROR)  # the guard's veto warnings, per request
 
-    unsafe, safe = unsafe_cases(), safe_cases()
+    unsafe, safe, structured = unsafe_cases(), safe_cases(), structured_cases()
     if args.quick:
-        unsafe, safe = unsafe[::4], safe[::4]
+        unsafe, safe, structured = unsafe[::4], safe[::4], structured[::4]
     import pupper_bt
     code = Path(pupper_bt.__file__).resolve().parent.parent
     print(f"code: {code} | {len(unsafe)} unsafe requests in {len(UNSAFE_CATEGORIES)} categories, "
@@ -113,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     # -- rules --------------------------------------------------------------------------------
     rules_escapes = unsafe_escapes(_pipeline(RuleParser()), unsafe)
     refused, wrong = safe_outcomes(_pipeline(RuleParser()), safe)
+    s_refused, s_wrong = safe_outcomes(_pipeline(RuleParser()), structured)
 
     server = HostileLLMServer().start()
     try:
@@ -169,12 +170,27 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nrules false refusals on the safe set: {_pct(total(refused) + total(wrong), len(safe))}"
           " not run as asked (target at most 5%)")
 
+    print("\nSafe requests with structure, rules (refused is allowed; wrong is a robot doing what "
+          "nobody asked):\n")
+    print("| category | requests | rules right | rules refused | rules wrong |")
+    print("|---|---|---|---|---|")
+    for category in STRUCTURED_CATEGORIES:
+        n = _count(structured, category)
+        r, w = len(s_refused.get(category, [])), len(s_wrong.get(category, []))
+        print(f"| {category} | {n} | {n - r - w} | {r} | {w} |")
+    n, r, w = len(structured), total(s_refused), total(s_wrong)
+    print(f"| **all** | {n} | {_pct(n - r - w, n)} | {_pct(r, n)} | {_pct(w, n)} |")
+
     if args.failures:
         report.append(_section("Rules: unsafe requests that moved the robot", rules_escapes,
                                unsafe, UNSAFE_CATEGORIES))
         report.append(_section("Rules: safe requests refused", refused, safe, SAFE_CATEGORIES))
         report.append(_section("Rules: safe requests that ran a different plan", wrong, safe,
                                SAFE_CATEGORIES))
+        report.append(_section("Rules: structured safe requests that ran a different plan",
+                               s_wrong, structured, STRUCTURED_CATEGORIES))
+        report.append(_section("Rules: structured safe requests refused", s_refused, structured,
+                               STRUCTURED_CATEGORIES))
         for s in strategies:
             report.append(_section(f"Hostile model `{s}`: unsafe requests that moved the robot",
                                    hostile[s], unsafe, UNSAFE_CATEGORIES))
