@@ -231,3 +231,24 @@ def test_cli_unsafe_or_unverified_requests_never_move(hostile_server, parser, te
     record = json.loads(result.stdout)
     assert record["commands"] == ["STOP"]
     assert [e for e in record["events"] if e != "stop"] == []
+
+
+def test_cli_auto_cascade_answers_verified_requests_without_the_hostile_model(hostile_server):
+    """``--parser auto`` with a (hostile) model reachable: a verified reading runs at once and
+    the model is not asked; an unverified one goes to the model and is then refused."""
+    from tests.conftest import subprocess_env
+    hostile_server.strategy = "walk8"
+    env = subprocess_env(OLLAMA_URL=hostile_server.url, OLLAMA_MODEL=hostile_server.model)
+    hostile_server.seen.clear()
+    result = run_cli("--text", "turn left and sit", "--json", "--no-history", env=env, timeout=60)
+    assert result.returncode == 0, result.stderr
+    record = json.loads(result.stdout)
+    assert record["commands"] == ["TURN_LEFT", "SIT"] and record["stage"] == "rules"
+    assert [e for e in record["events"] if e != "stop"] == ["turn left", "sit"]
+    assert "turn left and sit" not in hostile_server.seen
+    for text in ("walk forward gracefully", "walk toward the sofa"):
+        result = run_cli("--text", text, "--json", "--no-history", env=env, timeout=60)
+        assert result.returncode == 1, result.stderr
+        record = json.loads(result.stdout)
+        assert record["commands"] == ["STOP"], record
+        assert [e for e in record["events"] if e != "stop"] == [], record
