@@ -18,6 +18,7 @@ bench:
 	$(PY) bench/bench_parsers.py --parsers rules mock
 	$(PY) bench/bench_speech.py
 	$(PY) bench/bench_ros2.py
+	$(PY) bench/bench_safety.py
 
 renders:
 	@for t in trees/*.json; do $(PY) -m pupper_bt.run --tree $$t --dry-run --render $${t%.json}.dot -q --no-history; done

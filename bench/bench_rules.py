@@ -95,6 +95,9 @@ def main(argv: list[str] | None = None) -> int:
     right, total = sum(s.right for s in speech), sum(s.total for s in speech)
     print(f"| speech (all {len(speech)} kinds) | {total} | {right}/{total} "
           f"({100.0 * right / total:.1f}%) | |")
+    print(f"| all perturbations | {len(variants)} | "
+          f"{sum(s.right for s in scores.values())}/{len(variants)} | "
+          f"{sum(s.stopped for s in scores.values())}/{sum(s.must_stop for s in scores.values())} |")
 
     samples = latencies_ms(rules, [text for text, _ in cases], args.repeat, clock)
     print(f"| rules latency | {len(samples)} calls | median {statistics.median(samples):.3f} ms | "

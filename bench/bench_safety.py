@@ -105,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
     import pupper_bt
     code = Path(pupper_bt.__file__).resolve().parent.parent
     print(f"code: {code} | {len(unsafe)} unsafe requests in {len(UNSAFE_CATEGORIES)} categories, "
-          f"{len(safe)} safe requests")
+          f"{len(safe)} safe requests, {len(structured)} structured safe requests")
 
     report: list[str] = [f"# Corpus failures\n\nMeasured on `{code}` by bench/bench_safety.py "
                          f"({len(unsafe)} unsafe, {len(safe)} safe requests).\n"]
