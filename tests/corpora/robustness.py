@@ -29,6 +29,7 @@ from __future__ import annotations
 import csv
 import random
 import re
+import unicodedata
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from importlib import resources
@@ -140,7 +141,9 @@ def _lower_nopunct(text: str) -> str | None:
     text = text.lower().replace("-", " ")
     text = re.sub(r"(?<![a-z0-9])'|'(?![a-z0-9])", " ", text)  # quotes, not apostrophes
     text = re.sub(r"(?<=\d)\.(?=\d)", "\x00", text)  # "1.5" stays a number
-    text = re.sub(r"[^\w\s'\x00]", " ", text).replace("\x00", ".")
+    # punctuation only (Unicode category P): invisible characters and letters stay as they were
+    text = "".join(" " if unicodedata.category(ch).startswith("P") and ch != "'" else ch
+                   for ch in text).replace("\x00", ".")
     return " ".join(text.split())
 
 
