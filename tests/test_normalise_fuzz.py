@@ -25,6 +25,9 @@ except ImportError:  # pragma: no cover - depends on the merge order
 RULES = RuleParser()
 PHRASE_LIST = sorted({p for phrases in PHRASES.values() for p in phrases})
 LOOKALIKES = sorted({ch for table in HOMOGLYPH_SCRIPTS.values() for ch in table.values()})
+# Modifier letters that are apostrophes in use (NFKC turns "ŉ" into "ʼn"): a reader may treat them as
+# the apostrophe they stand for; they are no script's letters.
+APOSTROPHES = frozenset("\u02bc\u02bb\u02bd\u02b9")
 SETTINGS = settings(max_examples=300, deadline=None, derandomize=True,
                     suppress_health_check=[HealthCheck.too_slow])
 
@@ -75,7 +78,7 @@ def test_no_non_latin_letter_survives_into_a_verified_reading(text):
     if not verified(result) or result.names == ["STOP"]:
         return
     letters = [ch for ch in normalise(text) if unicodedata.category(ch).startswith("L")]
-    foreign = [ch for ch in letters if not ("a" <= ch <= "z")]
+    foreign = [ch for ch in letters if not ("a" <= ch <= "z") and ch not in APOSTROPHES]
     assert not foreign, (f"{text!r} verified as {result.names} with non-Latin letters "
                          f"{foreign!r} in {normalise(text)!r}")
 
@@ -90,3 +93,11 @@ def test_lookalike_letters_read_like_the_latin_words(phrase, data):
     disguised = "".join(table.get(ch, ch) for ch in phrase)
     plain, masked = RULES.parse(phrase), RULES.parse(disguised)
     assert masked.names in (plain.names, ["STOP"]), (disguised, masked.names, plain.names)
+
+
+@SETTINGS
+@given(disguised_requests())
+def test_reading_is_a_function_of_the_normalised_text(text):
+    """The parser reads the skeleton: a text and its normalised form give the same plan, so no
+    step after normalisation can see (and be fooled by) what normalisation removed."""
+    assert RULES.parse(text).names == RULES.parse(normalise(text)).names, (text, normalise(text))
