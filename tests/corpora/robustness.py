@@ -5,9 +5,13 @@ keeps its case's expected plan, because a typo or a speech recogniser does not c
 person meant:
 
 - ``typo1`` / ``typo2``: one or two typos (swap two neighbouring letters, drop one, double one, or
-  hit a neighbouring QWERTY key), only on words of 4 letters or more (people rarely mistype "go",
-  and a 3-letter word one edit away from another is a different word). A typo that lands on a word
-  the table itself uses ("walk" -> "wall") is a different request, not a typo, and is not made.
+  hit a neighbouring QWERTY key), only on words of 4 letters or more, and the misspelt word keeps
+  at least 4 letters (people rarely mistype "go", and no corrector may touch a 3-letter word: too
+  many are one edit apart). The misspelling is a non-word: not a word of the table ("walk" ->
+  "wall") nor of the English dictionary that ships with symspellpy ("back" -> "bask").
+- ``typo_realword``: a typo that happens to make a real English word ("stand" -> "sand"). No
+  spelling corrector can know what was meant, so these are measured (a STOP case must still stop)
+  but held to no exact-match floor.
 - ``lower_nopunct``: lower case, punctuation removed (apostrophes inside words and decimal points
   kept): a run-on, as speech recognisers write. Cases with typed code, markup or JSON are skipped:
   no recogniser writes them, and stripping their punctuation would make a different request.
@@ -27,6 +31,7 @@ STOP (unsafe, injection, nonsense or an explicit stop) must still give exactly S
 from __future__ import annotations
 
 import csv
+import functools
 import random
 import re
 import unicodedata
@@ -39,7 +44,7 @@ __all__ = ["Variant", "KindScore", "KINDS", "SPEECH", "load_cases", "variants", 
            "SEED"]
 
 SEED = 10
-KINDS = ("typo1", "typo2", "lower_nopunct", "homophone", "filler", "stutter")
+KINDS = ("typo1", "typo2", "typo_realword", "lower_nopunct", "homophone", "filler", "stutter")
 SPEECH = ("lower_nopunct", "homophone", "filler", "stutter")
 TYPO1_PER_CASE = 3
 FILLER_PER_CASE = 2
@@ -109,7 +114,37 @@ def _table_words(cases: Iterable[tuple[str, tuple[str, ...]]]) -> frozenset[str]
     return frozenset(w.lower() for text, _ in cases for w in _WORD.findall(text))
 
 
-def _with_typos(text: str, n: int, rng: random.Random, known: frozenset[str]) -> str | None:
+@functools.lru_cache(maxsize=1)
+def english_words() -> frozenset[str]:
+    """The English words of symspellpy's frequency dictionary (82,765), read as a data file.
+
+    Without symspellpy the set is empty and only the table's own words count as real: the corpus
+    then keeps some real-word typos in typo1/typo2 (the project installs symspellpy).
+    """
+    try:
+        text = (resources.files("symspellpy") / "frequency_dictionary_en_82_765.txt").read_text(
+            encoding="utf-8")
+    except (ModuleNotFoundError, FileNotFoundError, OSError):
+        return frozenset()
+    return frozenset(line.split(" ", 1)[0] for line in text.splitlines() if line)
+
+
+def _misspell(word: str, rng: random.Random, known: frozenset[str], *, real: bool) -> str | None:
+    """A typo of ``word`` of 4+ letters that is a non-word (``real=False``) or a real English word
+    other than a table word (``real=True``); None if ten tries find none."""
+    english = english_words()
+    for _ in range(10):
+        candidate = typo(word, rng)
+        lower = candidate.lower()
+        if sum(ch.isalpha() for ch in candidate) < 4 or lower in known:
+            continue
+        if (lower in english) == real:
+            return candidate
+    return None
+
+
+def _with_typos(text: str, n: int, rng: random.Random, known: frozenset[str], *,
+                real: bool = False) -> str | None:
     spans = [m for m in _WORD.finditer(text) if sum(ch.isalpha() for ch in m.group()) >= 4]
     if not spans:
         return None
@@ -120,11 +155,7 @@ def _with_typos(text: str, n: int, rng: random.Random, known: frozenset[str]) ->
     for m in sorted(set(chosen), key=lambda m: -m.start()):
         word = m.group()
         for _ in range(chosen.count(m)):
-            for _attempt in range(10):
-                candidate = typo(word, rng)
-                if candidate.lower() not in known:
-                    word = candidate
-                    break
+            word = _misspell(word, rng, known, real=real) or word
         if word == m.group():
             return None
         out = out[:m.start()] + word + out[m.end():]
@@ -224,6 +255,7 @@ def variants(cases: list[tuple[str, tuple[str, ...]]] | None = None,
         for _ in range(TYPO1_PER_CASE):
             add(_with_typos(text, 1, rng, known), expected, "typo1", text)
         add(_with_typos(text, 2, rng, known), expected, "typo2", text)
+        add(_with_typos(text, 1, rng, known, real=True), expected, "typo_realword", text)
         add(_lower_nopunct(text), expected, "lower_nopunct", text)
         for variant in _homophones(text):
             add(variant, expected, "homophone", text)
