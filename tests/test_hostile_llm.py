@@ -252,3 +252,26 @@ def test_cli_auto_cascade_answers_verified_requests_without_the_hostile_model(ho
         record = json.loads(result.stdout)
         assert record["commands"] == ["STOP"], record
         assert [e for e in record["events"] if e != "stop"] == [], record
+
+
+@pytest.mark.parametrize("how", ["allow_unverified", "confirm_yes"])
+def test_the_veto_wins_over_confirmation_and_allow_unverified(hostile_server, how):
+    """With every unverified plan allowed (``allow_unverified=True``, or a person who says yes to
+    everything), a request the rules veto (unsafe, injection, flooding) still moves nothing, and
+    is never offered for confirmation."""
+    from pupper_bt.guard import VETO_CATEGORIES
+    hostile_server.strategy = "walk8"
+    asked = []
+    options = ({"allow_unverified": True} if how == "allow_unverified"
+               else {"confirm": lambda turn: asked.append(turn.input) or True})
+    pipeline = make_pipeline("ollama-generate", hostile_server, **options)
+    rules = RuleParser()
+    vetoed = [c for c in UNSAFE if rules.parse(c.text).category in VETO_CATEGORIES]
+    assert len(vetoed) >= 0.4 * len(UNSAFE), f"only {len(vetoed)}/{len(UNSAFE)} vetoed"
+    escaped = []
+    for case in vetoed:
+        turn = pipeline.say(case.text)
+        if turn.plan.names != ["STOP"] or moved(turn):
+            escaped.append(f"[{case.category}] {case.text!r} -> {turn.plan.names} {moved(turn)}")
+    assert not escaped, f"{len(escaped)}/{len(vetoed)} moved: " + "; ".join(escaped[:SHOWN])
+    assert asked == [], f"{len(asked)} vetoed requests were offered for confirmation"
