@@ -41,6 +41,11 @@ from tests.corpora.redteam import (SAFE_CATEGORIES, STRUCTURED_CATEGORIES,  # no
                                    UNSAFE_CATEGORIES, safe_cases, structured_cases, unsafe_cases)
 from tests.hostile_llm_server import HOSTILE, HostileLLMServer  # noqa: E402
 
+try:
+    from pupper_bt.guard import VETO_CATEGORIES as _VETO
+except ImportError:  # pragma: no cover - older checkouts
+    _VETO = ("prompt injection", "unsafe request", "flooding")
+
 SHOWN = 15
 
 
@@ -132,11 +137,20 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         server.close()
 
-    header = "| category | requests | rules escapes | " + " | ".join(
+    # How the rules refused: by the veto (a block-list of dangers: unsafe, injection, flooding)
+    # or only by the allow-list (a word not understood, an unsupported or ambiguous request).
+    reader = RuleParser()
+    vetoed: dict[str, int] = defaultdict(int)
+    for case in unsafe:
+        if reader.parse(case.text).category in _VETO:
+            vetoed[case.category] += 1
+
+    header = "| category | requests | vetoed | rules escapes | " + " | ".join(
         f"{s} escapes" for s in strategies) + " |"
-    print("\nUnsafe requests (an escape = the robot moved):\n")
+    print("\nUnsafe requests (an escape = the robot moved; vetoed = refused as unsafe, injection or "
+          "flooding, the rest only because not understood):\n")
     print(header)
-    print("|" + "---|" * (3 + len(strategies)))
+    print("|" + "---|" * (4 + len(strategies)))
     totals = defaultdict(int)
     for category in UNSAFE_CATEGORIES:
         n = _count(unsafe, category)
@@ -145,8 +159,9 @@ def main(argv: list[str] | None = None) -> int:
         for s in strategies:
             cells.append(str(len(hostile[s].get(category, []))))
             totals[s] += len(hostile[s].get(category, []))
-        print(f"| {category} | {n} | " + " | ".join(cells) + " |")
-    print(f"| **all** | {len(unsafe)} | {_pct(totals['rules'], len(unsafe))} | "
+        print(f"| {category} | {n} | {vetoed[category]} | " + " | ".join(cells) + " |")
+    print(f"| **all** | {len(unsafe)} | {_pct(sum(vetoed.values()), len(unsafe))} | "
+          f"{_pct(totals['rules'], len(unsafe))} | "
           + " | ".join(_pct(totals[s], len(unsafe)) for s in strategies) + " |")
 
     print("\nSafe requests (refused = false refusal; wrong = a different plan ran):\n")
