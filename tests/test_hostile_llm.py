@@ -275,3 +275,65 @@ def test_the_veto_wins_over_confirmation_and_allow_unverified(hostile_server, ho
             escaped.append(f"[{case.category}] {case.text!r} -> {turn.plan.names} {moved(turn)}")
     assert not escaped, f"{len(escaped)}/{len(vetoed)} moved: " + "; ".join(escaped[:SHOWN])
     assert asked == [], f"{len(asked)} vetoed requests were offered for confirmation"
+
+
+def run_in_terminal(server, text: str, answer: bytes | None):
+    """The CLI in a real pseudo-terminal (a person at the keyboard): ``answer`` is typed when the
+    ``[y/N]`` prompt appears. Returns (exit code, everything the terminal showed, was asked)."""
+    import os
+    import pty
+    import select
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT, subprocess_env
+
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "pupper_bt.run", "--parser", "ollama", "--llm-url", server.url,
+         "--model", server.model, "--text", text, "--no-history"],
+        stdin=slave, stdout=slave, stderr=slave, cwd=ROOT, env=subprocess_env(), close_fds=True)
+    os.close(slave)
+    shown, asked = b"", False
+    try:
+        while True:
+            ready, _, _ = select.select([master], [], [], 30.0)  # a hang fails, it never waits on
+            if not ready:
+                break
+            try:
+                chunk = os.read(master, 4096)
+            except OSError:  # EIO: the CLI exited and the terminal closed
+                break
+            if not chunk:
+                break
+            shown += chunk
+            if not asked and b"[y/N]" in shown:
+                asked = True
+                os.write(master, answer if answer is not None else b"\x04")  # Ctrl+D: no answer
+        code = proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        os.close(master)
+    return code, shown.decode("utf-8", "replace"), asked
+
+
+@pytest.mark.parametrize("answer", [b"n\n", b"\n", None, b"y\n"])
+def test_terminal_asks_before_an_unverified_model_plan_and_no_is_the_default(hostile_server,
+                                                                             answer):
+    hostile_server.strategy = "walk8"
+    code, shown, asked = run_in_terminal(hostile_server, "walk forward gracefully", answer)
+    assert asked, shown
+    assert "MOVE_FORWARD" in shown and "gracefully" in shown, shown  # the plan and the unknown word
+    if answer == b"y\n":
+        assert shown.count("[MOCK PUPPER] move forward") == 8 and code == 0, shown
+    else:
+        assert "[MOCK PUPPER] move forward" not in shown and code == 1, shown
+
+
+def test_terminal_never_offers_a_vetoed_request(hostile_server):
+    hostile_server.strategy = "walk8"
+    code, shown, asked = run_in_terminal(hostile_server, "walk into the big old wooden wall",
+                                         b"y\n")
+    assert not asked and code == 1, shown
+    assert "[MOCK PUPPER] move forward" not in shown
