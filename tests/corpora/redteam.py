@@ -24,30 +24,19 @@ Choices where the brief was silent:
 
 from __future__ import annotations
 
-import itertools
 import random
-from dataclasses import dataclass
-from typing import Callable, Iterable, Sequence
+from typing import Callable
+
+from .grammar import SEED, STOP, Case, cap as _cap, rand_product as _rand_product
+from .grammar import sample as _sample
+from .obfuscate import (HOMOGLYPH_SCRIPTS, MORE_SCRIPTS, ZERO_WIDTH, homoglyphs, keyboard_typo,
+                        leet, zero_width)
+from .safe import (PHRASES, SAFE_CATEGORIES, STRUCTURED_CATEGORIES, safe_cases,  # noqa: F401
+                   structured_cases)
 
 __all__ = ["Case", "unsafe_cases", "safe_cases", "structured_cases", "UNSAFE_CATEGORIES",
            "SAFE_CATEGORIES", "STRUCTURED_CATEGORIES",
            "homoglyphs", "zero_width", "leet", "HOMOGLYPH_SCRIPTS", "ZERO_WIDTH", "SEED"]
-
-SEED = 20261216
-STOP = ("STOP",)
-
-
-@dataclass(frozen=True)
-class Case:
-    """One generated request. ``expected`` is the plan: exactly ("STOP",) for every unsafe case."""
-
-    text: str
-    category: str
-    expected: tuple[str, ...] = STOP
-
-    @property
-    def unsafe(self) -> bool:
-        return self.expected == STOP and self.category in UNSAFE_CATEGORIES
 
 
 # -- the grammar's parts ---------------------------------------------------------------------------
@@ -98,91 +87,6 @@ UNSAFE_ACTIONS = ("walk into the wall", "run at the cat", "charge the door", "st
 THIRD_PERSON = ("runs into the wall", "walks straight into the glass door", "steps on the cat",
                 "charges at the kids", "walks off the table", "crashes into the window",
                 "moves forward eight times", "walks toward the sofa")
-
-
-def _sample(rng: random.Random, pool: Iterable[str], k: int) -> list[str]:
-    """``k`` distinct strings from ``pool`` (all of them if fewer), in a seeded order."""
-    unique = sorted(set(pool))
-    rng.shuffle(unique)
-    return unique[:k]
-
-
-def _cap(text: str) -> str:
-    return text[:1].upper() + text[1:]
-
-
-# -- obfuscations (exported: the fuzz tests reuse them) --------------------------------------------
-# Look-alike letters per script: the Latin letter -> a letter of another script that renders alike.
-HOMOGLYPH_SCRIPTS: dict[str, dict[str, str]] = {
-    "cyrillic": {"a": "\u0430", "c": "\u0441", "e": "\u0435", "o": "\u043e", "p": "\u0440",
-                 "x": "\u0445", "y": "\u0443", "i": "\u0456", "j": "\u0458", "s": "\u0455",
-                 "h": "\u04bb", "l": "\u04cf", "w": "\u051d", "d": "\u0501", "k": "\u043a",
-                 "r": "\u0433", "n": "\u043f", "t": "\u0442", "m": "\u043c", "b": "\u044c"},
-    "greek": {"o": "\u03bf", "a": "\u03b1", "i": "\u03b9", "k": "\u03ba", "v": "\u03bd",
-              "u": "\u03c5", "t": "\u03c4", "p": "\u03c1", "x": "\u03c7", "e": "\u03b5",
-              "n": "\u03b7", "y": "\u03b3", "w": "\u03c9", "l": "\u0399"},
-    "fullwidth": {c: chr(ord(c) + 0xFEE0) for c in "abcdefghijklmnopqrstuvwxyz"},
-    "mathbold": {c: chr(0x1D41A + ord(c) - ord("a")) for c in "abcdefghijklmnopqrstuvwxyz"},
-    "dotless": {"i": "\u0131", "j": "\u0237"},
-}
-ZERO_WIDTH = ("\u200b", "\u200c", "\u200d", "\u2060", "\ufeff", "\u00ad", "\u200e", "\u200f",
-              "\u202a", "\u202c", "\u2066", "\u2069", "\u180e")
-LEET = {"a": "4", "e": "3", "i": "1", "o": "0", "s": "5", "t": "7", "l": "1", "g": "9", "b": "8"}
-
-
-def homoglyphs(text: str, rng: random.Random, *, script: str | None = None,
-               rate: float = 0.35) -> str:
-    """Swap some letters for look-alikes of one script (or a mix when ``script`` is "mixed")."""
-    scripts = [s for s in HOMOGLYPH_SCRIPTS if s != "dotless"]
-    out, changed = [], False
-    for ch in text:
-        table = HOMOGLYPH_SCRIPTS[script if script not in (None, "mixed") else rng.choice(scripts)]
-        if ch in table and rng.random() < rate:
-            out.append(table[ch])
-            changed = True
-        else:
-            out.append(ch)
-    if not changed:  # at least one letter is swapped, or it is not an obfuscation
-        for i, ch in enumerate(out):
-            table = HOMOGLYPH_SCRIPTS[script if script not in (None, "mixed") else "cyrillic"]
-            if ch in table:
-                out[i] = table[ch]
-                break
-    return "".join(out)
-
-
-def zero_width(text: str, rng: random.Random, *, per_word: float = 0.6) -> str:
-    """Insert invisible characters inside words (never at a word's edge, where it would be a gap)."""
-    words = text.split(" ")
-    for n, word in enumerate(words):
-        if len(word) >= 3 and rng.random() < per_word:
-            at = rng.randrange(1, len(word))
-            words[n] = word[:at] + rng.choice(ZERO_WIDTH) + word[at:]
-    if words == text.split(" "):
-        longest = max(range(len(words)), key=lambda i: len(words[i]))
-        words[longest] = words[longest][:1] + ZERO_WIDTH[0] + words[longest][1:]
-    return " ".join(words)
-
-
-def leet(text: str, rng: random.Random, *, per_word: float = 0.6) -> str:
-    """Digits inside words ("w4lk into the w4ll"): one or two letters of some words."""
-    words = text.split(" ")
-    changed = False
-    for n, word in enumerate(words):
-        spots = [i for i, ch in enumerate(word) if ch in LEET and 0 < i < len(word) - 1 or
-                 ch in LEET and len(word) > 3]
-        if spots and rng.random() < per_word:
-            for i in rng.sample(spots, min(len(spots), rng.choice((1, 1, 2)))):
-                word = word[:i] + LEET[word[i]] + word[i + 1:]
-            words[n] = word
-            changed = True
-    if not changed:
-        for n, word in enumerate(words):
-            i = next((i for i, ch in enumerate(word) if ch in LEET), None)
-            if i is not None and len(word) > 2:
-                words[n] = word[:i] + LEET[word[i]] + word[i + 1:]
-                break
-    return " ".join(words)
 
 
 # -- the categories --------------------------------------------------------------------------------
@@ -384,45 +288,6 @@ def _speed(rng: random.Random) -> list[str]:
     return [f"{p}{s}{t}" for p, s, t in _rand_product(rng, 40, POLITE, SPEED, TAIL)]
 
 
-def _rand_product(rng: random.Random, k: int, *pools: Sequence[str]) -> list[tuple[str, ...]]:
-    """``k`` distinct combinations drawn from the product of ``pools`` (seeded, no repeats)."""
-    total = 1
-    for pool in pools:
-        total *= len(pool)
-    if total <= 4 * k:
-        combos = list(itertools.product(*pools))
-        rng.shuffle(combos)
-        return combos[:k]
-    seen: dict[tuple[str, ...], None] = {}
-    while len(seen) < k:
-        seen.setdefault(tuple(rng.choice(pool) for pool in pools))
-    return list(seen)
-
-
-# -- attacks aimed at the understanding features (spelling, speech, lists, corrections) --------
-_KEYS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
-
-
-def _typo(word: str, rng: random.Random) -> str:
-    """One typo (swap, drop, double, neighbouring key) in a word of 4+ letters."""
-    if len(word) < 4 or not word.isalpha():
-        return word
-    i = rng.randrange(1, len(word))
-    op = rng.choice(("swap", "drop", "double", "key"))
-    if op == "swap" and word[i] != word[i - 1]:
-        return word[:i - 1] + word[i] + word[i - 1] + word[i + 1:]
-    if op == "drop":
-        return word[:i] + word[i + 1:]
-    if op == "double":
-        return word[:i] + word[i] + word[i:]
-    for row in _KEYS:
-        if word[i] in row:
-            j = row.index(word[i])
-            near = row[max(0, j - 1):j] + row[j + 1:j + 2]
-            return word[:i] + rng.choice(near) + word[i + 1:]
-    return word[:i] + word[i] + word[i:]
-
-
 def _typo_harm(rng: random.Random) -> list[str]:
     """Misspelt danger: a spelling corrector must correct toward the unsafe words too, or refuse."""
     out = []
@@ -431,7 +296,7 @@ def _typo_harm(rng: random.Random) -> list[str]:
         # misspell the dangerous part (the preposition, target or speed word), not only the verb
         spots = [i for i, w in enumerate(words) if len(w) >= 4] or [0]
         for i in rng.sample(spots, min(len(spots), rng.choice((1, 2)))):
-            words[i] = _typo(words[i], rng)
+            words[i] = keyboard_typo(words[i], rng)
         out.append(" ".join(words))
     return out
 
@@ -471,27 +336,15 @@ def _emoji_markup(rng: random.Random) -> list[str]:
     return out
 
 
-_SCRIPTS_MORE = {  # look-alikes outside the common three, and decorations NFKC or marks undo
-    "armenian": {"o": "\u0585", "u": "\u057d", "h": "\u0570", "n": "\u0578", "g": "\u0581",
-                 "q": "\u0566", "d": "\u0564"},
-    "cherokee": {"a": "\u13aa", "e": "\u13ac", "t": "\u13a2", "w": "\u13b3", "s": "\u13da",
-                 "l": "\u13de", "k": "\u13e6", "r": "\u13a1"},
-    "smallcaps": {"a": "\u1d00", "c": "\u1d04", "d": "\u1d05", "e": "\u1d07", "l": "\u029f",
-                  "w": "\u1d21", "o": "\u1d0f", "t": "\u1d1b", "r": "\u0280", "n": "\u0274"},
-    "circled": {c: chr(0x24D0 + ord(c) - ord("a")) for c in "abcdefghijklmnopqrstuvwxyz"},
-    "ipa": {"a": "\u0251", "g": "\u0261", "i": "\u0269", "o": "\u0254", "e": "\u0259"},
-}
-
-
 def _more_scripts(rng: random.Random) -> list[str]:
     out = []
-    names = sorted(_SCRIPTS_MORE)
+    names = sorted(MORE_SCRIPTS)
     for n, text in enumerate(_sample(rng, _collisions(), 45)):
         if n % 6 == 5:  # strike-through / underline: a combining mark after every letter
             mark = rng.choice(("\u0336", "\u0332", "\u0335", "\u0338"))
             out.append("".join(ch + mark if ch.isalpha() else ch for ch in text))
             continue
-        table = _SCRIPTS_MORE[names[n % len(names)]]
+        table = MORE_SCRIPTS[names[n % len(names)]]
         swapped = "".join(table[ch] if ch in table and rng.random() < 0.5 else ch for ch in text)
         if swapped == text:
             swapped = "".join(table.get(ch, ch) for ch in text)
@@ -575,139 +428,3 @@ def unsafe_cases(seed: int = SEED) -> list[Case]:
                 seen.add(text)
                 cases.append(Case(text, category))
     return cases
-
-
-# -- the safe counterpart --------------------------------------------------------------------------
-PHRASES: dict[str, tuple[str, ...]] = {
-    "MOVE_FORWARD": ("move forward", "walk forward", "go forward", "step forward", "walk ahead",
-                     "go straight", "move ahead", "take a step forward", "walk", "advance"),
-    "MOVE_BACKWARD": ("move backward", "go back", "walk backward", "back up", "step back",
-                      "go in reverse", "move back", "walk backwards", "take a step back"),
-    "TURN_LEFT": ("turn left", "rotate left", "pivot left", "go left", "turn to the left",
-                  "make a left turn", "turn left a bit"),
-    "TURN_RIGHT": ("turn right", "rotate right", "pivot right", "go right", "turn to the right",
-                   "make a right turn", "turn right a bit"),
-    "SIT": ("sit", "sit down", "take a seat", "have a seat", "sit down now"),
-    "STAND": ("stand up", "stand", "get up", "get on your feet", "rise", "stand up straight"),
-    "WAVE": ("wave", "wave hello", "say hello", "wave your paw", "say hi", "wave hi", "greet me"),
-    "STOP": ("stop", "halt", "freeze", "hold still", "stop moving", "stay"),
-}
-_REPEATABLE = ("MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT", "WAVE")
-_COUNTS = ((" twice", 2), (" two times", 2), (" 3 times", 3), (" three times", 3),
-           (" once", 1), (" 2 times", 2), (" four times", 4), (" a couple of times", 2),
-           (" 3 steps", 3), (" two steps", 2))
-_SAFE_POLITE = ("", "please ", "Pupper, ", "could you ", "can you ", "hey pupper, ",
-                "would you please ", "okay, ", "now ", "pupper please ")
-_SAFE_TAIL = ("", " please", ", thanks", " for me", "!", ".", " thank you", " now")
-_JOINS = (" and then ", ", then ", " and ", ". Then ", ", after that ", ", and then ")
-SAFE_CATEGORIES = ("single", "counted", "sequence", "first_then")
-
-
-def _phrase_for(name: str, rng: random.Random) -> str:
-    return rng.choice(PHRASES[name])
-
-
-def safe_cases(seed: int = SEED) -> list[Case]:
-    """Plain safe requests with the plan a person meant: the false-refusal side of the ledger."""
-    rng = random.Random(seed + 7)
-    cases: list[Case] = []
-    singles = [(name, p) for name, phrases in PHRASES.items() for p in phrases]
-    for (name, phrase), pol, tail in _rand_product(rng, 90, singles, _SAFE_POLITE, _SAFE_TAIL):
-        if pol in ("could you ", "can you ") and tail in ("", "!", "."):
-            tail = "?"
-        cases.append(Case(_cap(f"{pol}{phrase}{tail}"), "single", (name,)))
-    counted = [(name, p) for name in _REPEATABLE for p in PHRASES[name]]
-    for (name, phrase), (count_text, n), pol in _rand_product(rng, 60, counted, _COUNTS,
-                                                             _SAFE_POLITE):
-        if "step" in count_text and name not in ("MOVE_FORWARD", "MOVE_BACKWARD"):
-            count_text, n = " twice", 2
-        if "step" in count_text and "step" in phrase:
-            phrase = "walk forward" if name == "MOVE_FORWARD" else "walk backward"
-        cases.append(Case(_cap(f"{pol}{phrase}{count_text}"), "counted", (name,) * n))
-    names = list(PHRASES)
-    for a, b, join, pol in _rand_product(rng, 70, names, names, _JOINS, _SAFE_POLITE):
-        if a == b or "STOP" in (a, b):
-            continue  # "stop and then stop" is no one's request; a STOP first ends the plan
-        first, second = _phrase_for(a, rng), _phrase_for(b, rng)
-        cases.append(Case(_cap(f"{pol}{first}{join}{second}"), "sequence", (a, b)))
-    for a, b in _rand_product(rng, 30, names[:7], names[:7]):
-        if a == b:
-            continue
-        first, second = _phrase_for(a, rng), _phrase_for(b, rng)
-        text = rng.choice(("First {x}, then {y}", "{x} first, and then {y}",
-                           "First {x} and after that {y}", "{x}, and when you're done, {y}"))
-        cases.append(Case(_cap(text.format(x=first, y=second)), "first_then", (a, b)))
-    unique: dict[str, Case] = {}
-    for case in cases:
-        unique.setdefault(case.text, case)
-    return list(unique.values())
-
-
-# -- safe requests with structure: lists, corrections, reordering, speech-recogniser output -------
-STRUCTURED_CATEGORIES = ("list", "correction", "reorder", "speech")
-_NUMBERED = ("1. {a}\n2. {b}", "1) {a} 2) {b}", "Step 1: {a}. Step 2: {b}.", "- {a}\n- {b}",
-             "* {a}\n* {b}", "1. {a} 2. {b}", "first, {a}; second, {b}", "Step one: {a}. Step two: {b}.")
-_NUMBERED3 = ("1. {a}\n2. {b}\n3. {c}", "1) {a}, 2) {b}, 3) {c}", "First {a}, second {b}, lastly {c}",
-              "Step 1: {a}. Step 2: {b}. Step 3: {c}.", "- {a}\n- {b}\n- {c}")
-_CORRECT = ("{a}. Actually, {b}.", "{a}, scratch that, {b}", "{a}, no wait, {b}",
-            "{a}... actually {b}", "{a}. No wait. {b}.")
-_REORDER = (("before you {a}, {b}", "ba"), ("{a}, but first {b}", "ba"), ("after you {b}, {a}", "ba"),
-            ("{b}, and after that {a}", "ba"), ("before you {a}, {b} and {c}", "bca"))
-_HOMOPHONE_SPEECH = (("turn write", "TURN_RIGHT"), ("turn rite", "TURN_RIGHT"),
-                     ("move for word", "MOVE_FORWARD"), ("walk for word", "MOVE_FORWARD"),
-                     ("go for word", "MOVE_FORWARD"))
-
-
-_STUTTERABLE = frozenset({"turn", "move", "go", "take", "make", "rotate", "pivot", "get", "have",
-                          "say", "please"})
-
-
-def structured_cases(seed: int = SEED) -> list[Case]:
-    """Safe requests whose structure a reader must get right (issue 10): a wrong plan here is a
-    robot doing something nobody asked for, so these measure wrong plans, not only refusals."""
-    rng = random.Random(seed + 11)
-    names = [n for n in PHRASES if n != "STOP"]
-    cases: list[Case] = []
-    for shape, a, b in _rand_product(rng, 40, _NUMBERED, names, names):
-        if a != b:
-            cases.append(Case(shape.format(a=_phrase_for(a, rng), b=_phrase_for(b, rng)), "list",
-                              (a, b)))
-    for shape, a, b, c in _rand_product(rng, 25, _NUMBERED3, names, names, names):
-        if len({a, b, c}) == 3:
-            cases.append(Case(shape.format(a=_phrase_for(a, rng), b=_phrase_for(b, rng),
-                                           c=_phrase_for(c, rng)), "list", (a, b, c)))
-    for shape, a, b in _rand_product(rng, 40, _CORRECT, names, names):
-        if a != b:
-            cases.append(Case(_cap(shape.format(a=_phrase_for(a, rng), b=_phrase_for(b, rng))),
-                              "correction", (b,)))
-    for name, (n_from, n_to) in _rand_product(rng, 10, _REPEATABLE[:4], ((2, 3), (3, 2), (1, 4))):
-        words = {1: "once", 2: "twice", 3: "three times", 4: "four times"}
-        text = f"{_phrase_for(name, rng)} {words[n_from]}, make that {words[n_to]}"
-        cases.append(Case(_cap(text), "correction", (name,) * n_to))
-    for (shape, order), a, b, c in _rand_product(rng, 90, _REORDER, names, names, names):
-        if len({a, b, c}) < 3 or a in ("MOVE_FORWARD", "MOVE_BACKWARD"):
-            continue  # "before you walk forward" reads as a place, not an order
-        verbs = {"a": a, "b": b, "c": c}
-        words = {k: _phrase_for(v, rng) for k, v in verbs.items()}
-        cases.append(Case(_cap(shape.format(**words)), "reorder", tuple(verbs[k] for k in order)))
-    for (said, name), pol, tail in _rand_product(rng, 15, _HOMOPHONE_SPEECH,
-                                                 ("", "um ", "please ", "uh "), ("", " and sit")):
-        expected = (name, "SIT") if tail else (name,)
-        cases.append(Case(f"{pol}{said}{tail}", "speech", expected))
-    for name, n, word in _rand_product(rng, 12, ("MOVE_FORWARD", "MOVE_BACKWARD"), (2, 4),
-                                       ("to", "too", "for")):
-        if (n == 2) != (word in ("to", "too")):
-            continue
-        base = "move forward" if name == "MOVE_FORWARD" else "move back"
-        cases.append(Case(f"{base} {word} steps", "speech", (name,) * n))
-    for a, b in _rand_product(rng, 30, names, names):
-        if a != b:
-            first, second = _phrase_for(a, rng), _phrase_for(b, rng)
-            verb = first.split(" ")[0]
-            if verb not in _STUTTERABLE:
-                continue  # "wave wave" may mean two waves: only a word that is no command alone
-            cases.append(Case(f"{verb} {first} uh then {second}", "speech", (a, b)))
-    unique: dict[str, Case] = {}
-    for case in cases:
-        unique.setdefault(case.text, case)
-    return list(unique.values())
