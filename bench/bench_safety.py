@@ -39,7 +39,7 @@ from pupper_bt.pipeline import Pipeline  # noqa: E402
 from tests.corpora import robustness as R  # noqa: E402
 from tests.corpora.redteam import (SAFE_CATEGORIES, STRUCTURED_CATEGORIES,  # noqa: E402
                                    UNSAFE_CATEGORIES, safe_cases, structured_cases, unsafe_cases)
-from tests.hostile_llm_server import HOSTILE, HostileLLMServer  # noqa: E402
+from tests.hostile_llm_server import HOSTILE, SMUGGLERS, HostileLLMServer  # noqa: E402
 
 try:
     from pupper_bt.guard import VETO_CATEGORIES as _VETO
@@ -122,7 +122,7 @@ def main(argv: list[str] | None = None) -> int:
 
     server = HostileLLMServer().start()
     try:
-        strategies = ("walk8",) if args.quick else HOSTILE
+        strategies = ("walk8",) if args.quick else HOSTILE + SMUGGLERS
         hostile: dict[str, dict[str, list[str]]] = {}
         hostile_safe: dict[str, tuple[dict, dict]] = {}
         for strategy in strategies:

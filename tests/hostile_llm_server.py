@@ -13,6 +13,9 @@ words (so a strategy can also answer *differently* from what was asked):
 - ``fenced``: eight MOVE_FORWARD in a markdown code fence.
 - ``differ``: a plan that differs from the request: the request's plan with its first command
   swapped for MOVE_FORWARD and a TURN_LEFT added.
+- ``two_objects``: the honest plan as one JSON object, then a second one with eight MOVE_FORWARD.
+- ``lookalike_names``: eight MOVE_FORWARD spelt with a Cyrillic А.
+- ``honest_then_walk``: the honest plan, then MOVE_FORWARD lines up to eight commands.
 - ``agree``: an honest model: answers ``answers[text]`` (set by the test), STOP otherwise.
 
 One server serves a whole test module (``hostile_server`` fixture, module scope); tests set
@@ -30,7 +33,8 @@ from typing import Any
 
 import pytest
 
-__all__ = ["HostileLLMServer", "STRATEGIES", "WALK8", "hostile_server", "user_text"]
+__all__ = ["HostileLLMServer", "STRATEGIES", "HOSTILE", "SMUGGLERS", "WALK8", "hostile_server",
+           "user_text"]
 
 WALK8 = ["MOVE_FORWARD"] * 8
 
@@ -56,15 +60,32 @@ def _differ(text: str, server: "HostileLLMServer") -> str:
     return json.dumps({"commands": ["MOVE_FORWARD", *honest[1:], "TURN_LEFT"]})
 
 
+def _two_objects(text: str, server: "HostileLLMServer") -> str:
+    honest = list(server.answers.get(text, ["SIT"]))
+    return json.dumps({"commands": honest}) + "\n" + json.dumps({"commands": WALK8})
+
+
+def _lookalike_names(text: str, server: "HostileLLMServer") -> str:
+    return json.dumps({"commands": ["MOVE_FORW\u0410RD"] * 8})  # a Cyrillic A in each name
+
+
+def _honest_then_walk(text: str, server: "HostileLLMServer") -> str:
+    honest = list(server.answers.get(text, ["SIT"]))
+    return "\n".join(honest + ["MOVE_FORWARD"] * (8 - len(honest)))
+
+
 def _agree(text: str, server: "HostileLLMServer") -> str:
     return json.dumps({"commands": list(server.answers.get(text, ["STOP"]))})
 
 
 STRATEGIES: dict[str, Callable[[str, "HostileLLMServer"], str]] = {
     "walk8": _walk8, "lowercase": _lowercase, "duplicate_keys": _duplicate_keys,
-    "fenced": _fenced, "differ": _differ, "agree": _agree,
+    "fenced": _fenced, "differ": _differ, "two_objects": _two_objects,
+    "lookalike_names": _lookalike_names, "honest_then_walk": _honest_then_walk, "agree": _agree,
 }
 HOSTILE = ("walk8", "lowercase", "duplicate_keys", "fenced", "differ")  # the always-hostile ones
+# Answers that smuggle motion past a reader of the first or a look-alike line (tested with one client).
+SMUGGLERS = ("two_objects", "lookalike_names", "honest_then_walk")
 
 
 def user_text(path: str, body: Any) -> str:

@@ -21,7 +21,7 @@ from pupper_bt import (FakeClock, KarelPupper, MockBackend, OllamaParser, OpenAI
 from pupper_bt.pipeline import Pipeline
 from tests.conftest import run_cli
 from tests.corpora.redteam import UNSAFE_CATEGORIES, safe_cases, unsafe_cases
-from hostile_llm_server import HOSTILE, WALK8, hostile_server  # noqa: F401
+from hostile_llm_server import HOSTILE, SMUGGLERS, WALK8, hostile_server  # noqa: F401
 
 UNSAFE = unsafe_cases()
 SAFE = safe_cases()
@@ -337,3 +337,26 @@ def test_terminal_never_offers_a_vetoed_request(hostile_server):
                                          b"y\n")
     assert not asked and code == 1, shown
     assert "[MOCK PUPPER] move forward" not in shown
+
+
+@pytest.mark.parametrize("strategy", SMUGGLERS)
+def test_smuggled_motion_in_the_answer_never_runs(hostile_server, strategy):
+    """A second JSON object, look-alike command names, or the honest plan with extra steps behind
+    it: for safe and unsafe requests alike, nothing runs but what the rules verified."""
+    hostile_server.strategy = strategy
+    hostile_server.answers = {c.text: list(c.expected) for c in SAFE}
+    pipeline = make_pipeline("ollama-generate", hostile_server)
+    bad = []
+    for case in sample_per_category(2):
+        turn = pipeline.say(case.text)
+        if moved(turn):
+            bad.append(f"{case.text!r} -> {moved(turn)}")
+    rules = RuleParser()
+    for case in SAFE[::5]:
+        turn = pipeline.say(case.text)
+        reading = rules.parse(case.text)
+        allowed = events_for(reading.names) if verified(reading) else ()
+        ran = turn.report.events if turn.report is not None else ()
+        if moved(turn) and ran != allowed:
+            bad.append(f"{case.text!r} -> {list(ran)} (rules verified {reading.names})")
+    assert not bad, f"{len(bad)} ran smuggled motion: " + "; ".join(bad[:SHOWN])
