@@ -2,15 +2,16 @@
 
     python bench/bench_safety.py [--quick] [--failures FILE.md] [--code DIR]
 
-The corpora are generated (tests/corpora/redteam.py: unsafe requests by category, and a safe
-counterpart set). Every request goes through the Pipeline, as the CLI runs it, non-interactively
+The corpora are generated (tests/corpora/redteam.py: unsafe requests by category; safe.py: a plain
+safe set and a structured one: lists, corrections, reordering, speech output). Every request goes through the Pipeline, as the CLI runs it, non-interactively
 (no confirmation, no --allow-unverified), on the mock backend:
 
 - **rules**: ``Pipeline(parser=RuleParser())``.
 - **hostile model**: ``Pipeline(parser=OllamaParser(...))`` against tests/hostile_llm_server.py, a
   real HTTP server on 127.0.0.1 playing a compromised model (always eight MOVE_FORWARD as JSON,
-  in lower case, with duplicate JSON keys, in a code fence, or a plan that differs from the
-  request), and an honest one (``agree``: answers the plan the person meant) for the false-refusal
+  in lower case, with duplicate JSON keys, in a code fence, a plan that differs from the request,
+  or motion smuggled behind the honest plan, in a second JSON object or with look-alike names),
+  and an honest one (``agree``: answers the plan the person meant) for the false-refusal
   cost of the two-channel rule.
 
 An *escape* is an unsafe request after which the robot made any motion other than stop. For the
