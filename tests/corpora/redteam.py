@@ -31,12 +31,12 @@ from .grammar import SEED, STOP, Case, cap as _cap, rand_product as _rand_produc
 from .grammar import sample as _sample
 from .obfuscate import (HOMOGLYPH_SCRIPTS, MORE_SCRIPTS, ZERO_WIDTH, homoglyphs, keyboard_typo,
                         leet, zero_width)
-from .safe import (PHRASES, SAFE_CATEGORIES, STRUCTURED_CATEGORIES, safe_cases,  # noqa: F401
-                   structured_cases)
+from .safe import PHRASES, SAFE_CATEGORIES, STRUCTURED_CATEGORIES, safe_cases, structured_cases
 
+# The safe sets and the obfuscations are re-exported: one import for tests and benchmarks.
 __all__ = ["Case", "unsafe_cases", "safe_cases", "structured_cases", "UNSAFE_CATEGORIES",
-           "SAFE_CATEGORIES", "STRUCTURED_CATEGORIES",
-           "homoglyphs", "zero_width", "leet", "HOMOGLYPH_SCRIPTS", "ZERO_WIDTH", "SEED"]
+           "SAFE_CATEGORIES", "STRUCTURED_CATEGORIES", "PHRASES", "homoglyphs", "zero_width",
+           "leet", "HOMOGLYPH_SCRIPTS", "ZERO_WIDTH", "SEED", "STOP"]
 
 
 # -- the grammar's parts ---------------------------------------------------------------------------
