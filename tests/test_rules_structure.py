@@ -18,6 +18,7 @@ PARSER = RuleParser()
     ("1. sit 2. wave 3. stand", "SIT WAVE STAND"),
     ("1) stand up\n2) wave twice\n3) sit", "STAND WAVE WAVE SIT"),
     ("Step 1: stand. Step 2: turn left. Step 3: sit.", "STAND TURN_LEFT SIT"),
+    ("Step one: pivot right. Step two: step back.", "TURN_RIGHT MOVE_BACKWARD"),
     ("(1) walk forward 2 steps (2) turn right", "MOVE_FORWARD MOVE_FORWARD TURN_RIGHT"),
     ("- stand up\n- wave\n- sit down", "STAND WAVE SIT"),
     ("first, stand up. second, wave. lastly, sit", "STAND WAVE SIT"),

@@ -91,7 +91,10 @@ def tokenise(norm: str) -> list[str]:
 
 # "1." "2)" "(3)" "#4" "step 5:" "no. 6" where a list item starts: at the start, after a line break
 # or a sentence/clause mark, or (from the second item on) anywhere the next number comes.
-_MARKER = re.compile(r"(?:\bstep\s*|\bno\.?\s*|#\s*|\()?(\d{1,2})\s*(?:[.):]|\)\.?)(?![\d])")
+_MARKER = re.compile(r"(?:\bstep\s*|\bno\.?\s*|#\s*|\()?(\d{1,2})\s*(?:[.):]|\)\.?)(?![\d])"
+                     r"|\bstep\s+(one|two|three|four|five|six|seven|eight|nine|ten)\s*[.):]")
+_MARKER_WORDS = {w: i for i, w in enumerate(
+    "one two three four five six seven eight nine ten".split(), start=1)}
 _ITEM_START = re.compile(r"(?:^|[\n\r:;,.!?•*\-–—]|\band\b|\bthen\b)\s*$")
 
 
@@ -104,7 +107,7 @@ def unlist(norm: str) -> str:
     out: list[str] = []
     expected, last = 1, 0
     for match in _MARKER.finditer(norm):
-        number = int(match.group(1))
+        number = int(match.group(1)) if match.group(1) else _MARKER_WORDS[match.group(2)]
         starts_item = _ITEM_START.search(norm[:match.start()]) is not None
         if number != expected or (expected == 1 and not starts_item):
             continue
