@@ -94,7 +94,8 @@ def evaluate(tmp_path, backend: str, env=None) -> tuple[dict[str, str], list[str
          "--backend", backend, "--out", str(out)], cwd=ROOT, env=env or subprocess_env(),
         capture_output=True, text=True, timeout=180, stdin=subprocess.DEVNULL)
     assert result.returncode == 0, result.stderr
-    lines = (out / "simulator_pipeline.md").read_text().splitlines()[4:]
+    # the table rows, after the header that names the parser, model, server, backend and date
+    lines = [l for l in (out / "simulator_pipeline.md").read_text().splitlines() if l.startswith("|")][2:]
     cells = [line.split(" | ")[-1].rstrip(" |") for line in lines]
     for cell in cells:
         link = re.search(r"\[path\]\((plots/[a-z0-9_]+\.svg)\)", cell)

@@ -213,7 +213,8 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
     finally:
         for proc in (sim, marker):
             proc.end()
-    assert sim.popen.returncode == 0 and marker.popen.returncode == 0, sim.stderr + marker.stderr
+    # Ended by Ctrl+C: 130, as every pupper_bt entry point (the signal reached it, and it stopped)
+    assert sim.popen.returncode == 130 and marker.popen.returncode == 130, sim.stderr + marker.stderr
 
 
 def test_python_m_pupper_bt_sim_prints_all_three_start_lines_and_serves_the_marker():
@@ -239,7 +240,7 @@ def test_the_simulator_plots_its_session_on_exit(tmp_path):
         assert sent.returncode == 0, sent.stderr
         sim.wait_line(lambda l: l.startswith("pose x=") and not l.startswith("pose x=0.00"))
         sim.popen.send_signal(signal.SIGINT)   # Ctrl+C: then it draws (matplotlib takes seconds)
-        assert sim.popen.wait(timeout=60) == 0, sim.stderr
+        assert sim.popen.wait(timeout=60) == 130, sim.stderr    # Ctrl+C's code, after the plot
         sim._reader.join(timeout=5)
     finally:
         sim.end()
@@ -274,6 +275,6 @@ def test_built_by_a_python_without_pupper_bt_the_node_runs_in_the_labs_venv(work
             assert sim.wait_line(lambda l: l.startswith("pose"))[1] == FIRST_POSE
         finally:
             sim.end()
-        assert sim.popen.returncode == 0, sim.stderr
+        assert sim.popen.returncode == 130, sim.stderr
     finally:
         venv.unlink()

@@ -291,7 +291,7 @@ def test_run_into_the_wall_publishes_no_motion_by_a_probe_that_hears_every_twist
 
 def long_forward_config(tmp_path: Path) -> Path:
     data = json.loads((ROOT / "pupper_bt" / "commands_config.json").read_text())
-    data["commands"]["MOVE_FORWARD"].update(duration_s=8.0, timeout_s=10.0)
+    data["commands"]["MOVE_FORWARD"].update(duration_s=3.0, timeout_s=5.0)  # the longest a config may ask (limits)
     path = tmp_path / "long.json"
     path.write_text(json.dumps(data))
     return path

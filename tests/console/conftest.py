@@ -3,7 +3,6 @@ Debian's chromium driven by Playwright, and espeak-ng speech for chromium's fake
 
 from __future__ import annotations
 
-import json
 import queue
 import shutil
 import subprocess
@@ -14,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from pupper_bt.history import fold_records
 from tests.conftest import ROOT, subprocess_env
 
 
@@ -45,7 +45,7 @@ class ConsoleServer:
             return []
         text = self.history.read_text(encoding="utf-8")
         complete = text[: text.rfind("\n") + 1]   # a line being written right now is not read yet
-        return [json.loads(line) for line in complete.splitlines() if line]
+        return fold_records(complete)  # one record per utterance (STARTED + its outcome)
 
     def close(self) -> None:
         if self.process.poll() is None:
