@@ -7,7 +7,7 @@ import builtins
 import sys
 
 import _pupper_path  # noqa: F401
-from pupper_bt import printable
+from pupper_bt import TerminalConfirm, printable
 
 
 def print(*parts, **options):  # noqa: A001 - every line here quotes outside text
@@ -84,6 +84,11 @@ def run_safely(robot, body):
 
 def run_loop(pipeline, argv, parser_label, prompt="Command> ", verbose=False):
     """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
+    if TerminalConfirm.available() and pipeline.confirm is None:
+        # A person is at the terminal: a model plan the rules could not verify is shown and asked
+        # about ("Run MOVE_FORWARD? [y/N]", default no), never run silently.
+        pipeline.confirm = TerminalConfirm()
+
     def body():
         any_failed = False
         for text in utterances(argv, prompt):

@@ -36,6 +36,7 @@ from .parsers.rules import RuleParser, RuleResult
 from .pipeline import Pipeline, Turn
 from .sanitize import Plan, answer_items, sanitize_commands
 from .terminal import printable
+from .confirm import TerminalConfirm
 
 __version__ = "0.1.0"
 
@@ -101,6 +102,7 @@ __all__ = [
     "SafetyGuard",
     "SimBackend",
     "StopFallback",
+    "TerminalConfirm",
     "Transcriber",
     "Transcript",
     "TranscriptionError",

@@ -277,7 +277,7 @@ def test_the_veto_wins_over_confirmation_and_allow_unverified(hostile_server, ho
     assert asked == [], f"{len(asked)} vetoed requests were offered for confirmation"
 
 
-def run_in_terminal(server, text: str, answer: bytes | None):
+def run_in_terminal(server, text: str, answer: bytes | None, *, lab: bool = False):
     """The CLI in a real pseudo-terminal (a person at the keyboard): ``answer`` is typed when the
     ``[y/N]`` prompt appears. Returns (exit code, everything the terminal showed, was asked)."""
     import os
@@ -289,10 +289,15 @@ def run_in_terminal(server, text: str, answer: bytes | None):
     from tests.conftest import ROOT, subprocess_env
 
     master, slave = pty.openpty()
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "pupper_bt.run", "--parser", "ollama", "--llm-url", server.url,
-         "--model", server.model, "--text", text, "--no-history"],
-        stdin=slave, stdout=slave, stderr=slave, cwd=ROOT, env=subprocess_env(), close_fds=True)
+    if lab:  # the lab's interactive script, which a student runs at a terminal
+        argv = [sys.executable, "run_sim_llm_pipeline.py", "--mode", "mock", text]
+        cwd, env = ROOT / "llm_lab", subprocess_env(OLLAMA_URL=server.url, OLLAMA_MODEL=server.model)
+    else:
+        argv = [sys.executable, "-m", "pupper_bt.run", "--parser", "ollama", "--llm-url", server.url,
+                "--model", server.model, "--text", text, "--no-history"]
+        cwd, env = ROOT, subprocess_env()
+    proc = subprocess.Popen(argv, stdin=slave, stdout=slave, stderr=slave, cwd=cwd, env=env,
+                            close_fds=True)
     os.close(slave)
     shown, asked = b"", False
     try:
@@ -360,3 +365,12 @@ def test_smuggled_motion_in_the_answer_never_runs(hostile_server, strategy):
         if moved(turn) and ran != allowed:
             bad.append(f"{case.text!r} -> {list(ran)} (rules verified {reading.names})")
     assert not bad, f"{len(bad)} ran smuggled motion: " + "; ".join(bad[:SHOWN])
+
+
+@pytest.mark.parametrize("answer", [b"n\n", b"y\n"])
+def test_the_labs_interactive_script_asks_too(hostile_server, answer):
+    hostile_server.strategy = "walk8"
+    code, shown, asked = run_in_terminal(hostile_server, "walk forward gracefully", answer, lab=True)
+    assert asked and "Run MOVE_FORWARD" in shown, shown
+    moved = shown.count("[MOCK PUPPER] move forward")
+    assert moved == (8 if answer == b"y\n" else 0), shown
