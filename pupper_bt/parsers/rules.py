@@ -92,6 +92,7 @@ _PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
 _MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 _VETOES = (INJECTION, UNSAFE, FLOODING)
+_CONTEXT_MAX_TOKENS = 60
 _GREETING_GLUE = frozenset({"to", "at", "the", "my", "your", "our", "all", "and", "a"})
 # One corrector for every RuleParser (the guard's too): its index is built on the first slip.
 _SPELLER = vocabulary_corrector()
@@ -222,6 +223,8 @@ class RuleParser:
         same plan and no choice gives a refusal of any kind ("donw walk" might be "dont walk",
         "tuurn" might be a bare "turn"), so a misspelt danger, negation or stop word is never
         read as a harmless one. Real English words are never candidates."""
+        if len(tokens) > _CONTEXT_MAX_TOKENS:
+            return result  # a spoken or typed command is short: bound the re-reading on long input
         slips = {i: _SPELLER.candidates(t) for i, t in enumerate(tokens) if t in result.unknown}
         slips = {i: words for i, words in slips.items() if words}
         if not slips or len(slips) > 2 or len(slips) != len(set(result.unknown)):
