@@ -181,8 +181,9 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
         pub = Proc([sys.executable, "-m", "pupper_bt.topic", "pub", "--rate", "10", "/cmd_vel",
                     "geometry_msgs/msg/Twist", TURN], env)
         pub.wait_line(lambda l: l.startswith("publishing #10:"), timeout_s=30)
+        # turning while it still publishes (on a busy machine discovery can take longer than 1 s)
+        sim.wait_line(lambda l: l.startswith("pose") and "theta=0.00" not in l, timeout_s=30)
         pub.end()
-        sim.wait_line(lambda l: l.startswith("pose") and "theta=0.00" not in l)
 
         echoed = topic(env, "echo", "/pupper/sim_pose", "--once")
         assert echoed.returncode == 0, echoed.stderr
