@@ -62,6 +62,7 @@ class KarelPupper:
         self._connected = False
         self._first_event = 0
         self.last_report: ExecutionReport | None = None
+        self._executive: Executive | None = None
 
     def build(self, commands: Plan | Iterable[Command | str], *, name: str = "plan"):
         """The tree for ``commands`` on this robot (nothing runs: trees are built without side effects)."""
@@ -78,11 +79,24 @@ class KarelPupper:
             self._connected = True
         self._first_event = len(self.backend.events)
         self.last_report = None
-        report = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz).run(root)
+        executive = self._executive = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz)
+        report = executive.run(root)
         self.last_report = report
         if not report.ok:
             log.warning("plan %s: %s", report.status, report.reason)
         return report
+
+    def request_stop(self) -> bool:
+        """Pre-empt the plan running in another thread (a spoken "stop"); True if one was running.
+
+        Safe from any thread. A run that has not reached its first tick yet may miss it (the
+        executive clears old requests when it starts), so a caller that must be sure repeats it
+        until the run is over, as the listener does."""
+        executive = self._executive
+        if executive is None:
+            return False
+        executive.request_stop()
+        return True
 
     @property
     def events_this_run(self) -> tuple[str, ...]:

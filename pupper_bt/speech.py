@@ -248,8 +248,10 @@ class Transcriber:
         allow_download: bool = True,
         download_root: str | os.PathLike[str] | None = None,
         clock: Clock | None = None,
+        prompt_prefix: str = "",
     ) -> None:
         self._model_spec = model
+        self.prompt_prefix = prompt_prefix
         self.vocabulary_bias = vocabulary_bias
         self._config = config
         self.device = device
@@ -279,8 +281,26 @@ class Transcriber:
 
     @functools.cached_property
     def prompt(self) -> str:
-        """The vocabulary prompt (used when ``vocabulary_bias`` is on)."""
-        return vocabulary_prompt(self._config)
+        """The vocabulary prompt (used when ``vocabulary_bias`` is on), after ``prompt_prefix``
+        (the listener's wake word: "Pupper, turn left." is heard as "Pupper", not "Popper")."""
+        body = vocabulary_prompt(self._config)
+        return f"{self.prompt_prefix.strip()} {body}" if self.prompt_prefix.strip() else body
+
+    def warm_up(self) -> "Transcriber":
+        """Load the model and run one throw-away decode and speech check, so the first real
+        utterance is not the slow one (the first CTranslate2 decode costs several times more)."""
+        self.load()
+        noise = (np.random.default_rng(0).standard_normal(SAMPLE_RATE_HZ) * 0.003).astype(np.float32)
+        clip = AudioClip(samples=noise, source="warm-up", source_rate_hz=SAMPLE_RATE_HZ, source_channels=1)
+        if self.detect_speech:
+            self._run(clip, _speech_duration_s, noise)
+        self._run(clip, self._decode, noise, self.prompt if self.vocabulary_bias else None)
+        return self
+
+    def whisper_model(self) -> Any:
+        """The loaded faster-whisper ``WhisperModel`` (loaded now if needed), for decoders that share
+        it (the listener's stop-word spotter), so one process holds one copy of the model."""
+        return self.load()._model
 
     def load(self) -> "Transcriber":
         """Load the model now (otherwise the first :meth:`transcribe` does). Returns self."""

@@ -1,0 +1,137 @@
+"""The stop-word spotter: is there a "stop" in the last second or so of speech?
+
+Chosen by measurement (bench/bench_listen.py, DESIGN notes in the README's Voice section): the same
+Whisper model as the commands, but with the encoder run on the window's own length instead of a 30 s
+window. CTranslate2 accepts shorter inputs; for a 1-2 s window that cuts one decode from about
+0.55 s to 20-60 ms on this machine's 2 cores, which is what makes a spoken stop land within a few
+hundred milliseconds. The price is that a short-context Whisper tends to repeat what it heard
+("Stop. Stop. Stop."), which does not matter for spotting one word, and that it is less accurate
+than a full decode, which is why commands still get the full decode (speech.Transcriber).
+
+The decode is prompted with the stop words, greedy (beam 1) and capped at a few tokens. A window
+counts as a stop when one of its words is a stop word (:data:`STOP_WORDS`). A false stop costs a
+stop, never a motion, so the match is deliberately generous: any word, anywhere in the window.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+from dataclasses import dataclass
+from typing import Any, Iterable
+
+import numpy as np
+
+from ..clock import Clock, MonotonicClock
+
+__all__ = ["StopWordSpotter", "Spot", "STOP_WORDS", "stop_word_in", "words_of"]
+
+log = logging.getLogger("pupper_bt")
+
+#: Words that stop the robot whenever they are heard. "hold" is how Whisper hears many a "halt"
+#: (and what people say: "hold it", "hold on"). "Pupper stop" is "stop".
+STOP_WORDS: tuple[str, ...] = ("stop", "halt", "freeze", "wait", "hold")
+_STOP_FORMS = {w: w for w in STOP_WORDS} | {"stops": "stop", "stopped": "stop", "stopping": "stop",
+                                             "halts": "halt", "halted": "halt", "freezes": "freeze",
+                                             "waits": "wait"}
+#: The decoding prompt: the phrases the spotter is listening for.
+PROMPT = "Stop. Halt. Freeze. Wait. Pupper stop."
+
+
+def words_of(text: str) -> list[str]:
+    """Lower-case words, punctuation dropped ("Stop! Pupper, stop." -> stop, pupper, stop)."""
+    return re.findall(r"[a-z]+(?:'[a-z]+)?", text.lower())
+
+
+def stop_word_in(text: str, *, stop_words: Iterable[str] = STOP_WORDS) -> str | None:
+    """The first stop word in ``text`` (its base form), or None."""
+    allowed = set(stop_words)
+    for word in words_of(text):
+        base = _STOP_FORMS.get(word)
+        if base is not None and base in allowed:
+            return base
+    return None
+
+
+@dataclass(frozen=True)
+class Spot:
+    """One look at a window: what the short decode heard, and the stop word in it (or None)."""
+
+    text: str
+    stop_word: str | None
+    no_speech_prob: float
+    decode_s: float
+    window_s: float
+
+    @property
+    def first_sentence(self) -> str:
+        """The heard text without the repetitions a short-context decode adds."""
+        head = re.split(r"(?<=[.!?])\s", self.text.strip(), maxsplit=1)[0]
+        return head.strip()
+
+
+class StopWordSpotter:
+    """``spot(samples) -> Spot`` on 16 kHz mono audio, using ``transcriber``'s Whisper model.
+
+    ``transcriber`` is a :class:`~pupper_bt.speech.Transcriber` (its model is loaded on first use
+    and shared, so the listener loads one model). Not thread-safe: the listener's thread calls it.
+    """
+
+    def __init__(self, *, transcriber: Any, clock: Clock | None = None,
+                 stop_words: Iterable[str] = STOP_WORDS, max_no_speech_prob: float = 0.6,
+                 max_new_tokens: int = 8, min_window_s: float = 1.0) -> None:
+        self.transcriber = transcriber
+        self.clock = clock if clock is not None else MonotonicClock()
+        self.stop_words = tuple(stop_words)
+        self.max_no_speech_prob = max_no_speech_prob
+        self.max_new_tokens = max_new_tokens
+        self.min_window_s = min_window_s
+        self._prompt_ids: list[int] | None = None
+
+    def load(self) -> "StopWordSpotter":
+        model = self.transcriber.whisper_model()
+        if self._prompt_ids is None:
+            from faster_whisper.tokenizer import Tokenizer
+
+            tokenizer = Tokenizer(model.hf_tokenizer, model.model.is_multilingual, task="transcribe",
+                                  language="en")
+            self._tokenizer = tokenizer
+            self._prompt_ids = ([tokenizer.sot_prev] + tokenizer.encode(" " + PROMPT)
+                                + list(tokenizer.sot_sequence) + [tokenizer.no_timestamps])
+        return self
+
+    def spot(self, samples: np.ndarray) -> Spot:
+        import ctranslate2
+
+        from ..errors import TranscriptionError
+
+        self.load()
+        model = self.transcriber.whisper_model()
+        samples = np.asarray(samples, dtype=np.float32)
+        rate = 16000
+        # Silence around the window: at least min_window_s in all, so a lone "stop" has context.
+        lead = np.zeros(int(0.1 * rate), dtype=np.float32)
+        need = max(0, int(self.min_window_s * rate) - len(samples) - len(lead))
+        audio = np.concatenate([lead, samples, np.zeros(need + int(0.1 * rate), dtype=np.float32)])
+        started = self.clock.now()
+        try:
+            features = model.feature_extractor(audio)
+            frames = features.shape[-1] - (features.shape[-1] % 2)  # the encoder halves the frames
+            features = np.ascontiguousarray(features[None, :, :frames], dtype=np.float32)
+            encoded = model.model.encode(ctranslate2.StorageView.from_array(features), to_cpu=False)
+            prompt = self._prompt_ids
+            result = model.model.generate(encoded, [prompt], beam_size=1,
+                                          max_length=len(prompt) + self.max_new_tokens,
+                                          return_no_speech_prob=True, suppress_blank=True)[0]
+        except Exception as exc:  # CTranslate2 errors: one line, what to do
+            raise TranscriptionError(f"stop-word check failed ({type(exc).__name__}: {exc}): "
+                                     f"restart listening, or use --text") from exc
+        ids = [i for i in result.sequences_ids[0] if i < self._tokenizer.eot]
+        text = self._tokenizer.decode(ids).strip()
+        no_speech = float(getattr(result, "no_speech_prob", 0.0))
+        word = stop_word_in(text, stop_words=self.stop_words) if no_speech <= self.max_no_speech_prob else None
+        spot = Spot(text=text, stop_word=word, no_speech_prob=no_speech,
+                    decode_s=self.clock.now() - started, window_s=len(samples) / rate)
+        log.debug("spotter heard %r (no-speech %.2f) in %.0f ms%s", text, no_speech, spot.decode_s * 1000,
+                  f": STOP WORD {word!r}" if word else "")
+        return spot
