@@ -10,7 +10,7 @@ from .backends.mock import MockBackend
 from .backends.ros2 import Ros2Backend
 from .backends.sim import SimBackend
 from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
-from .clock import Clock, FakeClock, MonotonicClock
+from .clock import Clock, FakeClock, LockstepClock, MonotonicClock
 from .commands import Command, CommandConfig, CommandSpec, load_config
 from .compiler import Compiled, LanguageToTree, build_tree, clean_utterance
 from .errors import (
@@ -41,7 +41,9 @@ __version__ = "0.1.0"
 # Speech pulls in numpy (and, on first use, faster-whisper): imported on first access, so a
 # text command never pays for it (PEP 562).
 _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speech",
-         "speech_to_text": "speech"}
+         "speech_to_text": "speech", "Listener": "voice", "ListenOptions": "voice",
+         "AudioSource": "voice", "MicrophoneSource": "voice", "WavStreamSource": "voice",
+         "StopWordSpotter": "voice"}
 
 
 def __getattr__(name: str):
@@ -55,6 +57,7 @@ def __getattr__(name: str):
 
 __all__ = [
     "ActionState",
+    "AudioSource",
     "Backend",
     "BackendError",
     "BaseBackend",
@@ -72,6 +75,10 @@ __all__ = [
     "InputError",
     "KarelPupper",
     "KinematicModel",
+    "ListenOptions",
+    "Listener",
+    "LockstepClock",
+    "MicrophoneSource",
     "LanguageToTree",
     "MockBackend",
     "MockParser",
@@ -92,11 +99,13 @@ __all__ = [
     "SafetyGuard",
     "SimBackend",
     "StopFallback",
+    "StopWordSpotter",
     "Transcriber",
     "Transcript",
     "TranscriptionError",
     "TreeFileError",
     "Turn",
+    "WavStreamSource",
     "build_tree",
     "choose_parser",
     "clean_utterance",

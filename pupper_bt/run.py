@@ -44,6 +44,8 @@ def build_arg_parser() -> argparse.ArgumentParser:
     source.add_argument("--audio", metavar="FILE.wav", type=Path, help="a recorded spoken command")
     source.add_argument("--record", metavar="SECONDS", type=float, help="record from the microphone (3-5 s)")
     source.add_argument("--tree", metavar="FILE.json", type=Path, help="run a tree file, e.g. trees/greeting.json")
+    source.add_argument("--listen", action="store_true",
+                        help='listen continuously and act when speech ends; say "stop" to interrupt (see --audio-stream)')
     p.add_argument("--parser", choices=PARSERS, default="auto",
                    help="auto (default): Ollama if reachable at OLLAMA_URL, else the offline rule parser")
     p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
@@ -60,6 +62,9 @@ def build_arg_parser() -> argparse.ArgumentParser:
     llm.add_argument("--api-key", help="API key for an OpenAI-compatible server (default: $OPENAI_API_KEY)")
     voice = p.add_argument_group("voice options")
     voice.add_argument("--whisper-model", metavar="PATH_OR_NAME", help="faster-whisper model (default: $PUPPER_WHISPER_MODEL or bundled tiny.en)")
+    from .voice.cli import add_arguments as _listen_arguments  # light: heavy imports are inside listen()
+
+    _listen_arguments(p, p.add_argument_group("listening options"))
     ros = p.add_argument_group("ROS 2 options")
     ros.add_argument("--namespace", default="", help="ROS 2 namespace of the robot to address, e.g. pupper2")
     p.add_argument("--history", metavar="FILE", type=Path, help="utterance log (default: $PUPPER_BT_HISTORY or ~/.local/state/pupper_bt/history.jsonl)")
@@ -193,6 +198,30 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     return turn
 
 
+def _listen(args: argparse.Namespace, out: _Printer) -> int:
+    """--listen: status lines on stderr, the robot's lines on stdout, --json prints each record."""
+    from .voice.cli import listen
+
+    def record(rec: dict) -> None:
+        if args.json:
+            print(json.dumps({**rec, "backend": args.backend}, ensure_ascii=False), flush=True)
+
+    previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+    try:
+        listen(args, status=lambda line: _Printer.note(f"[listen] {line}"), on_record=record,
+               echo=_echo_to(sys.stderr if args.json else sys.stdout),
+               choose_parser=lambda config: _choose_parser(args, config, out))
+    except KeyboardInterrupt:
+        _Printer.note("[listen] stopped: the robot was stopped")
+        return 130
+    except PupperError as exc:
+        print(f"error: {exc}", file=sys.stderr, flush=True)
+        return 2
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    return 0
+
+
 _EXIT = {"SUCCESS": 0, "DRY_RUN": 0, "FAILURE": 1, "REFUSED": 1, "PREEMPTED": 130}
 
 
@@ -205,6 +234,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
+    if args.listen or args.audio_stream or args.push_to_talk or args.wake_word:
+        return _listen(args, out)
     ctx: dict[str, Any] = {"pipeline": None, "robot": None}
     previous = signal.signal(signal.SIGTERM, _raise_interrupt)
     error: str | None = None

@@ -16,6 +16,9 @@ EXPECTED = {
     "MonotonicClock", "OllamaParser", "OpenAICompatibleParser", "Parser", "ParserError", "Pipeline", "Plan", "Pose", "Posture", "Progress", "PupperError", "Ros2Backend", "RuleParser", "RuleResult", "SafetyGuard", "SimBackend",
     "StopFallback", "Transcriber", "Transcript", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "choose_parser", "clean_utterance", "evaluate", "execute_commands", "guarded",
     "load_config", "load_prompt", "make_parser", "record_audio", "sanitize_commands", "speech_to_text", "__version__",
+    # live voice (issue 12)
+    "AudioSource", "ListenOptions", "Listener", "LockstepClock", "MicrophoneSource", "StopWordSpotter",
+    "WavStreamSource",
 }
 
 

@@ -8,15 +8,38 @@
 - :mod:`.listener`: the loop that ties them together;
 - :mod:`.cli`: ``python -m pupper_bt.run --listen``.
 
-Importing this package imports numpy; faster-whisper, onnxruntime and sounddevice load on first use.
+Names load on first access (PEP 562), so run.py can add the flags without numpy; faster-whisper, onnxruntime and sounddevice load on first use.
 """
 
-from .endpoint import Endpointer, SpeechStarted, SpotRequest, Utterance
-from .listener import ListenOptions, Listener, strip_wake_word
-from .runner import PlanRunner
-from .source import AudioSource, MicrophoneSource, WavStreamSource
-from .spotter import STOP_WORDS, Spot, StopWordSpotter, stop_word_in
-from .vad import StreamingVad
+_WHERE = {
+    "Endpointer": "endpoint",
+    "SpeechStarted": "endpoint",
+    "SpotRequest": "endpoint",
+    "Utterance": "endpoint",
+    "ListenOptions": "listener",
+    "Listener": "listener",
+    "strip_wake_word": "listener",
+    "PlanRunner": "runner",
+    "AudioSource": "source",
+    "MicrophoneSource": "source",
+    "WavStreamSource": "source",
+    "STOP_WORDS": "spotter",
+    "Spot": "spotter",
+    "StopWordSpotter": "spotter",
+    "stop_word_in": "spotter",
+    "StreamingVad": "vad",
+}
+
+
+def __getattr__(name: str):
+    if name in _WHERE:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_WHERE[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'pupper_bt.voice' has no attribute {name!r}")
+
 
 __all__ = [
     "AudioSource",

@@ -94,9 +94,14 @@ class WavStreamSource:
     def duration_s(self) -> float:
         return 0.0 if self._samples is None else len(self._samples) / self.sample_rate_hz
 
-    def start(self) -> None:
+    def load(self) -> "WavStreamSource":
+        """Read and check the file now (a bad file fails before any model is loaded)."""
         if self._samples is None:
             self._samples = _load_stream(self.path)
+        return self
+
+    def start(self) -> None:
+        self.load()
         lead = np.zeros(int(self.lead_s * self.sample_rate_hz), dtype=np.float32)
         tail = np.zeros(int(self.tail_s * self.sample_rate_hz), dtype=np.float32)
         samples = np.concatenate([lead, self._samples, tail])
