@@ -71,6 +71,10 @@ class FakeClock:
         return f"FakeClock(now={self._now:.3f})"
 
 
+#: Sums of float steps drift (0.025 * 6 != 0.15): a wake-up this close to now is due.
+_EPSILON_S = 1e-9
+
+
 class _Follower:
     """One thread that follows a :class:`LockstepClock` (see :meth:`LockstepClock.enlist`)."""
 
@@ -159,7 +163,7 @@ class LockstepClock:
             if state is None:
                 return False
             wake_at, event = state
-            if wake_at <= self._now or (event is not None and event.is_set()):
+            if wake_at <= self._now + _EPSILON_S or (event is not None and event.is_set()):
                 return False
         return True
 
@@ -167,7 +171,7 @@ class LockstepClock:
         with self._cond:
             self._followers[follower] = (wake_at, event)
             self._cond.notify_all()  # the driver may be waiting for this follower to block
-            self._cond.wait_for(lambda: self._now >= wake_at or (event is not None and event.is_set()))
+            self._cond.wait_for(lambda: self._now + _EPSILON_S >= wake_at or (event is not None and event.is_set()))
             self._followers[follower] = None
 
     def __repr__(self) -> str:

@@ -114,7 +114,7 @@ class Endpointer:
         voiced = probability >= self.stop_threshold
         if self._buffer is None:
             self._history.append(chunk)
-            keep = self._preroll // self.chunk + 1
+            keep = -(-self._preroll // self.chunk) + 1  # whole chunks covering the pre-roll, + this one
             del self._history[:-keep]
             if not voiced_to_start:
                 return events

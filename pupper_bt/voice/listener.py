@@ -167,7 +167,8 @@ class Listener:
                 self.runner.request_stop()
                 while self.runner.running:  # the executive stops the robot, then logs the record
                     self.runner.keep_stopping()
-                    self.runner.join(0.05)
+                    # On the clock (not a bare join): a LockstepClock's follower wakes only when time moves.
+                    self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
             raise
         finally:
             self.source.close()
