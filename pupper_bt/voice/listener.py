@@ -224,11 +224,11 @@ class Listener:
             self._ptt_audio.append(chunk)
 
     # -- stop words ----------------------------------------------------------------------------
-    def _spot(self, request: SpotRequest) -> None:
+    def _spot(self, request: SpotRequest, *, full_window: bool = False) -> None:
         segment = self._segment or _Segment(request.utterance_start)
         self._segment = segment
         try:
-            spot = self.spotter.spot(request.samples)
+            spot = self.spotter.spot(request.samples, full_window=full_window)
         except TranscriptionError as exc:
             # Cannot check for a stop word: stopping is the safe answer (a false stop is harmless).
             log.warning("%s", exc)
@@ -276,6 +276,12 @@ class Listener:
         if self.options.push_to_talk:
             return  # in push-to-talk mode only Enter makes utterances (stop words always count)
         if self.runner.running:
+            # A second, full-window look before dropping it: the short decode misses some stops.
+            request = SpotRequest(utterance.samples, utterance.start, utterance.end, utterance.start)
+            self._spot(request, full_window=True)
+            if segment.stop is not None:
+                self._segment = segment
+                return self._utterance(utterance)
             heard = segment.spot.first_sentence if segment.spot is not None else ""
             self._record(text=heard, commands=[], status="IGNORED",
                          reason='spoken while a plan was running: say "stop" first, then the new command',

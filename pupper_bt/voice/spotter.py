@@ -43,11 +43,27 @@ def words_of(text: str) -> list[str]:
     return re.findall(r"[a-z]+(?:'[a-z]+)?", text.lower())
 
 
-def stop_word_in(text: str, *, stop_words: Iterable[str] = STOP_WORDS) -> str | None:
-    """The first stop word in ``text`` (its base form), or None."""
+def _within_one_edit(a: str, b: str) -> bool:
+    if abs(len(a) - len(b)) > 1:
+        return False
+    if len(a) == len(b):
+        return sum(x != y for x, y in zip(a, b)) <= 1
+    short, long_ = (a, b) if len(a) < len(b) else (b, a)
+    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+
+
+def stop_word_in(text: str, *, stop_words: Iterable[str] = STOP_WORDS, fuzzy: bool = True) -> str | None:
+    """The first stop word in ``text`` (its base form), or None.
+
+    ``fuzzy``: a word one letter away from a stop word counts too ("Palt", "top" in "But there's
+    top" for "Pupper stop"): how the short decode mishears them, measured on espeak-ng voices. It
+    can only add stops, and a false stop is never worse than a stop.
+    """
     allowed = set(stop_words)
     for word in words_of(text):
         base = _STOP_FORMS.get(word)
+        if base is None and fuzzy and len(word) >= 3:
+            base = next((w for w in allowed if len(w) >= 4 and _within_one_edit(word, w)), None)
         if base is not None and base in allowed:
             return base
     return None
@@ -79,7 +95,7 @@ class StopWordSpotter:
 
     def __init__(self, *, transcriber: Any, clock: Clock | None = None,
                  stop_words: Iterable[str] = STOP_WORDS, max_no_speech_prob: float = 0.6,
-                 max_new_tokens: int = 8, min_window_s: float = 1.0) -> None:
+                 max_new_tokens: int = 8, min_window_s: float = 2.0) -> None:
         self.transcriber = transcriber
         self.clock = clock if clock is not None else MonotonicClock()
         self.stop_words = tuple(stop_words)
@@ -100,7 +116,10 @@ class StopWordSpotter:
                                 + list(tokenizer.sot_sequence) + [tokenizer.no_timestamps])
         return self
 
-    def spot(self, samples: np.ndarray) -> Spot:
+    def spot(self, samples: np.ndarray, *, full_window: bool = False) -> Spot:
+        """Decode ``samples`` and look for a stop word. ``full_window``: encode a whole 30 s window,
+        as Whisper was trained (about 0.55 s instead of 20-60 ms, and more accurate): the listener's
+        second look at an utterance that ended during a run without a stop word in it."""
         import ctranslate2
 
         from ..errors import TranscriptionError
@@ -117,7 +136,10 @@ class StopWordSpotter:
         try:
             features = model.feature_extractor(audio)
             frames = features.shape[-1] - (features.shape[-1] % 2)  # the encoder halves the frames
-            features = np.ascontiguousarray(features[None, :, :frames], dtype=np.float32)
+            features = features[:, :frames]
+            if full_window:
+                features = np.pad(features[:, :3000], ((0, 0), (0, max(0, 3000 - frames))))
+            features = np.ascontiguousarray(features[None], dtype=np.float32)
             encoded = model.model.encode(ctranslate2.StorageView.from_array(features), to_cpu=False)
             prompt = self._prompt_ids
             result = model.model.generate(encoded, [prompt], beam_size=1,
