@@ -34,6 +34,9 @@ class SpotRequest:
     start: int
     end: int
     utterance_start: int
+    voiced_end: int = 0                     # where the speech heard so far ended
+    utterance: np.ndarray | None = None     # the whole utterance so far (for an early full decode)
+    at_pause: bool = False                  # asked for by a pause (not by long speech)
 
 
 @dataclass(frozen=True)
@@ -139,7 +142,7 @@ class Endpointer:
         else:
             self._silent_chunks += 1
             if self._silent_chunks == self._pause_chunks and self._voiced_chunks >= self._min_speech_chunks:
-                events.append(self._spot_request())
+                events.append(self._spot_request(at_pause=True))
         if self._silent_chunks >= self._end_chunks:
             events.append(self._finish(cut=False))
         elif self._position - self._start >= self._max_samples:
@@ -149,11 +152,12 @@ class Endpointer:
     def _samples(self) -> np.ndarray:
         return np.concatenate(self._buffer) if self._buffer else np.zeros(0, np.float32)
 
-    def _spot_request(self) -> SpotRequest:
+    def _spot_request(self, *, at_pause: bool = False) -> SpotRequest:
         samples = self._samples()
         start = max(self._start, self._position - self._spot_window)
         self._last_spot_end = self._position
-        return SpotRequest(samples[start - self._start:], start, self._position, self._start)
+        return SpotRequest(samples[start - self._start:], start, self._position, self._start,
+                           self._last_voiced_end, samples, at_pause)
 
     def _finish(self, *, cut: bool):
         samples = self._samples()

@@ -7,10 +7,11 @@ Everything on this thread is audio work; the plan runs in :class:`~.runner.PlanR
 
 What happens to an utterance (each one gets exactly one record in the utterance log):
 
-- a stop word anywhere in it (heard by the spotter about 0.1 s after the word ends, with no parser
-  and no language model): the running plan is pre-empted; the plan's record says PREEMPTED with
-  ``voice.preempted_by``; the stop utterance's own record has status STOPPED. Stop words always
-  work, wake word or not, running or not;
+- a stop word anywhere in it while a plan runs or is about to (heard by the spotter about 0.1 s
+  after the word ends, with no parser and no language model): the plan is pre-empted (or never
+  starts); the plan's record says PREEMPTED with ``voice.preempted_by``; the stop utterance's own
+  record has status STOPPED. This works with or without the wake word. When nothing runs there is
+  nothing to pre-empt: "stop" takes the command path and becomes a STOP plan;
 - other speech while a plan runs is **dropped** (status IGNORED, shown on the status line): it is
   never merged into the running plan, and never queued to surprise the person later;
 - with a wake word, speech that does not start with it is IGNORED;
@@ -30,10 +31,10 @@ from typing import Any, Callable
 
 import numpy as np
 
-from ..audio import AudioClip
 from ..errors import TranscriptionError
 from ..history import append_record
 from ..sanitize import Plan
+from .decoder import Decoder
 from .endpoint import Endpointer, SpotRequest, Utterance
 from .runner import PlanRunner
 from .source import AudioSource
@@ -130,6 +131,9 @@ class Listener:
         self._ptt_audio: list[np.ndarray] = []
         self._ptt_start = 0
         self._plan_info: dict | None = None
+        self.decoder = Decoder(pipeline=pipeline)
+        self._decoded: dict = {}              # (start, voiced_end) -> (turn, decode_s)
+        self._pending: tuple | None = None    # (key, utterance, timing): waiting for its decode
 
     # -- the loop ------------------------------------------------------------------------------
     def load(self) -> "Listener":
@@ -149,6 +153,7 @@ class Listener:
     def run(self) -> list[dict]:
         """Listen until the source ends; returns the records. Ctrl+C stops the robot, then propagates."""
         self.load()
+        self.decoder.start()
         self.source.start()
         self._status("listening" + (" (press Enter to talk)" if self.options.push_to_talk else ""))
         try:
@@ -157,6 +162,9 @@ class Listener:
                 if chunk is None:
                     break
                 self._on_chunk(chunk)
+            while self._pending is not None or not self.decoder.idle:  # the last decode
+                self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
+                self._after_chunk()
             while self.runner.running:  # the stream ended: let the plan finish, still stoppable
                 self.runner.keep_stopping()
                 self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
@@ -171,6 +179,7 @@ class Listener:
                     self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
             raise
         finally:
+            self.decoder.close()
             self.source.close()
         return self.records
 
@@ -207,6 +216,16 @@ class Listener:
         if self.runner.result is not None:
             result, self.runner.result = self.runner.result, None
             self._finished(result)
+        for key, turn, decode_s in self.decoder.poll():
+            self._decoded = {key: (turn, decode_s)}  # only the latest decode can still be wanted
+        if self._pending is not None and self._pending[0] in self._decoded:
+            key, utterance, timing = self._pending
+            self._pending = None
+            turn, decode_s = self._decoded.pop(key)
+            timing["transcribe_s"] = round(decode_s, 3)
+            if isinstance(turn, BaseException):
+                raise turn
+            self._act(turn, utterance, timing)
 
     def _push_to_talk(self, chunk: np.ndarray, position: int) -> None:
         with self._ptt_lock:
@@ -235,24 +254,48 @@ class Listener:
             spot = Spot(text="", stop_word="stop", no_speech_prob=0.0, decode_s=0.0,
                         window_s=len(request.samples) / 16000)
         segment.spot = spot
+        if not self._busy:
+            # Nothing to pre-empt: the utterance takes the command path (a spoken "stop" becomes a
+            # STOP plan there). The short decode, prompted with stop words, hears "Wait." in a lone
+            # "Pupper," far too readily to let it claim a command when nothing is running.
+            if request.at_pause and request.utterance is not None:
+                self._decode_early(request)
+            return
         if spot.stop_word is None or segment.stop is not None:
             return
         segment.stop, segment.stop_end = spot, request.end
         heard_at = self.clock.now()
+        if self._pending is not None:  # a command still being decoded never starts after a stop
+            _, pending, timing = self._pending
+            self._pending = None
+            self._record(text="", commands=[], status="IGNORED", voice=timing,
+                         reason=f"cancelled: the stop word {spot.stop_word!r} came before it could start")
+        info = self._plan_info if self._plan_info is not None else {}
+        # Filled in before the stop request, so the plan's record (written when the executive
+        # returns) says who stopped it.
+        info["preempted_by"] = "voice"
+        info["stop_word"] = spot.stop_word
+        info["stop_heard"] = spot.first_sentence
+        info["stop_spotted_after_s"] = round(heard_at - self._speech_end_time(request), 3)
         if self.runner.running:
-            info = self._plan_info if self._plan_info is not None else {}
-            # Filled in before the stop request, so the plan's record (written when the executive
-            # returns) says who stopped it.
-            info["preempted_by"] = "voice"
-            info["stop_word"] = spot.stop_word
-            info["stop_heard"] = spot.first_sentence
-            info["stop_spotted_after_s"] = round(heard_at - self._speech_end_time(request), 3)
             self.runner.request_stop()
             segment.stopped_plan = True
-            self._status(f'stop: heard "{spot.first_sentence}", stopping the robot')
-        else:
-            self._status(f'heard "{spot.first_sentence}" (a stop word): the robot is already still')
+        self._status(f'stop: heard "{spot.first_sentence}", stopping the robot')
         segment.extras["stop_spotted_at_s"] = round(heard_at - self.source.time_of(0), 3)
+
+    def _decode_early(self, request: SpotRequest) -> None:
+        """At a pause, when idle, start transcribing the utterance so far: if the person has in
+        fact finished (no more speech within end_silence_s), the transcript is ready about when the
+        utterance ends, which saves most of the endpointing wait. If they go on, it is thrown away."""
+        if self._busy or self.options.push_to_talk or request.voiced_end <= request.utterance_start:
+            return
+        samples = request.utterance[: request.voiced_end - request.utterance_start + int(0.15 * 16000)]
+        self.decoder.submit((request.utterance_start, request.voiced_end), samples, request.utterance_start)
+
+    @property
+    def _busy(self) -> bool:
+        """A plan runs, or a command is being decoded to run: new speech is dropped."""
+        return self.runner.running or self._pending is not None
 
     def _speech_end_time(self, request: SpotRequest) -> float:
         # The request comes after pause_s of silence; the speech ended that much earlier.
@@ -275,7 +318,7 @@ class Listener:
             return
         if self.options.push_to_talk:
             return  # in push-to-talk mode only Enter makes utterances (stop words always count)
-        if self.runner.running:
+        if self._busy:
             # A second, full-window look before dropping it: the short decode misses some stops.
             request = SpotRequest(utterance.samples, utterance.start, utterance.end, utterance.start)
             self._spot(request, full_window=True)
@@ -292,16 +335,24 @@ class Listener:
 
     def _command(self, utterance: Utterance, segment: _Segment, timing: dict | None = None) -> None:
         timing = timing if timing is not None else self._timing(utterance)
-        if self.runner.running:
+        if self._busy:
             self._record(text="", commands=[], status="IGNORED", voice=timing,
                          reason='spoken while a plan was running: say "stop" first, then the new command')
             self._status('ignored (busy: say "stop" first)')
             return
-        clip = AudioClip(samples=utterance.samples, source=f"speech at {utterance.start / 16000:.1f} s",
-                         source_rate_hz=16000, source_channels=1)
+        key = (utterance.start, utterance.end)
+        if key in self._decoded:
+            timing["decoded_early"] = True  # at the pause, and nothing was said since
+        elif self.decoder.submitted(key):
+            timing["decoded_early"] = True  # the pause's decode is still running: wait for it
+        else:
+            self.decoder.submit(key, utterance.samples, utterance.start)
+        self._pending = (key, utterance, timing)
+        self._after_chunk()
+
+    def _act(self, turn: Any, utterance: Utterance, timing: dict) -> None:
+        """A command's transcript is ready: wake word, confirmation, then run it."""
         started = self.clock.now()
-        turn = self.pipeline.plan_audio(clip)
-        timing["transcribe_s"] = round(self.clock.now() - started, 3)
         transcript = turn.transcript
         heard = transcript.text if transcript is not None else (turn.text or "")
         if transcript is None or not transcript.understood:
@@ -325,7 +376,7 @@ class Listener:
                 self._status(f'heard "{heard}": say the command after "{self.options.wake_word}"')
                 return
             turn = self.pipeline.plan_text(rest, input="audio", transcript=transcript)
-        timing["plan_s"] = round(self.clock.now() - started - timing["transcribe_s"], 3)
+        timing["plan_s"] = round(self.clock.now() - started, 3)
         if getattr(turn, "needs_confirmation", False) and not self.options.allow_unverified:
             turn = replace(turn, plan=Plan.stop(
                 "an unverified model plan would move the robot and nobody can confirm it in listen "

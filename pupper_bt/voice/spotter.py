@@ -34,8 +34,11 @@ STOP_WORDS: tuple[str, ...] = ("stop", "halt", "freeze", "wait", "hold")
 _STOP_FORMS = {w: w for w in STOP_WORDS} | {"stops": "stop", "stopped": "stop", "stopping": "stop",
                                              "halts": "halt", "halted": "halt", "freezes": "freeze",
                                              "waits": "wait"}
-#: The decoding prompt: the phrases the spotter is listening for.
-PROMPT = "Stop. Halt. Freeze. Wait. Pupper stop."
+#: The decoding prompt: the words the spotter listens for, then the robot addressed with a command.
+#: Measured on espeak-ng: with "Pupper stop." in it, or with the stop words last, the pause after
+#: the wake word in "Pupper, turn left" decoded as "Pupper stop" / "Stop it." and ate the command;
+#: ending on "Pupper, sit down." it decodes as "Bop it" and every stop word was still heard (25/25).
+PROMPT = "Stop. Halt. Freeze. Wait. Pupper, sit down."
 
 
 def words_of(text: str) -> list[str]:

@@ -101,11 +101,11 @@ def test_with_a_wake_word_ordinary_speech_moves_nothing(stream, tmp_path):
     transcriber = Transcriber(prompt_prefix="Pupper,")
     paragraph = ("I walked to the market this morning and turned left at the bakery. "
                  "Then I sat down for a while, and later we moved the table forward a little.")
-    samples, _ = stream(paragraph, 1.0, "Pupper, turn left", 2.0)
+    samples, _ = stream(paragraph, 1.0, "turn left", 1.0, "Pupper, turn left", 2.0)
     records, _, backend, _ = listen(samples, transcriber, tmp_path, options=ListenOptions(wake_word="pupper"))
     # The paragraph is ignored (a stop word heard in it would only stop a still robot: harmless).
     assert all(r["status"] in ("IGNORED", "STOPPED") for r in records[:-1]), records
-    assert any(r["status"] == "IGNORED" and "wake word" in r["reason"] for r in records)
+    assert any(r["status"] == "IGNORED" and "wake word" in r["reason"] for r in records)  # "turn left"
     assert records[-1]["commands"] == ["TURN_LEFT"] and records[-1]["status"] == "SUCCESS"
     assert backend.events == ("turn left",)                        # only the wake-word command moved
 
