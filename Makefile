@@ -17,6 +17,7 @@ bench:
 	$(PY) bench/bench_rules.py
 	$(PY) bench/bench_parsers.py --parsers rules mock
 	$(PY) bench/bench_speech.py
+	$(PY) bench/bench_listen.py
 	$(PY) bench/bench_ros2.py
 
 renders:
