@@ -190,3 +190,44 @@ def test_listen_on_a_file_that_is_not_audio_says_so_before_loading_a_model(tmp_p
     errors = [l for l in result.stderr.splitlines() if l.startswith("error:")]
     assert len(errors) == 1 and "record again" in errors[0]
     assert "loading the speech model" not in result.stderr
+
+
+def test_push_to_talk_only_what_is_said_between_two_presses_of_enter(stream, transcriber, tmp_path):
+    samples, ends = stream("sit down", 1.0, "turn left", 1.0)
+    presses = [ends[0] + 8000, ends[1] + 4000]      # after "sit down", and after "turn left"
+
+    class Presses(WavStreamSource):
+        def read(self):
+            chunk = super().read()
+            if presses and self._next >= presses[0]:
+                presses.pop(0)
+                listener.toggle()
+            return chunk
+
+    clock = LockstepClock()
+    backend = MockBackend(clock=clock, echo=None)
+    robot = KarelPupper(backend=backend, clock=clock)
+    pipeline = Pipeline(parser=RuleParser(), robot=robot, transcriber=transcriber, history=False)
+    listener = Listener(source=Presses.from_samples(samples, clock=clock), pipeline=pipeline,
+                        options=ListenOptions(push_to_talk=True))
+    records = listener.run()
+    assert backend.events == ("turn left",)           # "sit down" came before Enter: not a command
+    assert [r["commands"] for r in records] == [["TURN_LEFT"]]
+
+
+def test_lab_voice_script_listens_to_a_streamed_wav(stream, tmp_path):
+    import subprocess
+    import sys
+
+    from tests.conftest import ROOT, subprocess_env
+
+    samples, _ = stream("walk forward four steps", 1.5, "stop", 1.0)
+    path = write_wav(tmp_path / "session.wav", samples)
+    result = subprocess.run([sys.executable, "run_voice_sim_pipeline.py", "--listen", "--audio-stream", str(path),
+                             "--mode", "mock", "--parser", "rules"], cwd=ROOT / "llm_lab", env=subprocess_env(),
+                            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr
+    robot = [line for line in result.stdout.splitlines() if line.startswith("[MOCK PUPPER]")]
+    assert robot[0] == "[MOCK PUPPER] move forward" and robot[-1] == "[MOCK PUPPER] stop"
+    assert robot.count("[MOCK PUPPER] move forward") < 4
+    assert "[listen] stop: heard" in result.stderr
