@@ -32,7 +32,7 @@ def add_arguments(parser: argparse.ArgumentParser, group: Any) -> None:
     group.add_argument("--push-to-talk", action="store_true",
                        help="with --listen: press Enter to start and again to end each command")
     group.add_argument("--wake-word", metavar="WORD",
-                       help='with --listen: act only on speech that starts with WORD (e.g. pupper); stop words always work')
+                       help='with --listen: act only on speech that starts with WORD (e.g. pupper); stop words interrupt a running plan without it')
     if "--allow-unverified" not in parser._option_string_actions:
         group.add_argument("--allow-unverified", action="store_true",
                            help="run model plans that could not be verified (listen mode refuses them)")

@@ -215,6 +215,8 @@ class MicrophoneSource:
         log.info("listening on %s at %d Hz", info.get("name", "the default input"), rate_hz)
 
     def read(self) -> np.ndarray | None:
+        if self._closed:
+            return None
         while len(self._pending) < self.chunk_frames:
             if self._closed:
                 return None

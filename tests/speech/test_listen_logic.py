@@ -157,3 +157,66 @@ def test_long_recordings_can_be_streamed(wav):
     # load_audio refuses over 30 s (one command); a listening session may be much longer.
     source = WavStreamSource(wav("long.wav", np.zeros(16000 * 45, dtype=np.float32)), clock=FakeClock()).load()
     assert source.duration_s == pytest.approx(45.0)
+
+
+class _FakeSoundDevice:
+    """Stands in for the sound card (the one thing a test machine lacks); the stream is driven by hand."""
+
+    class PortAudioError(Exception):
+        pass
+
+    def __init__(self, *, rate_ok: bool = True, present: bool = True):
+        self.rate_ok, self.present, self.streams = rate_ok, present, []
+
+    def query_devices(self, device, kind):
+        if not self.present:
+            raise self.PortAudioError("no default input device")
+        return {"name": "fake mic", "default_samplerate": 48000.0}
+
+    def check_input_settings(self, **settings):
+        if not self.rate_ok and settings["samplerate"] != 48000:
+            raise self.PortAudioError("invalid sample rate")
+
+    def InputStream(self, **options):  # noqa: N802 (sounddevice's name)
+        fake = self
+
+        class Stream:
+            def __init__(self):
+                self.options, self.started, self.closed = options, False, False
+                fake.streams.append(self)
+
+            def start(self):
+                self.started = True
+
+            def stop(self):
+                self.started = False
+
+            def close(self):
+                self.closed = True
+
+        return Stream()
+
+
+def test_microphone_chunks_arrive_from_the_device_callback_and_are_resampled():
+    from pupper_bt.voice import MicrophoneSource
+
+    sd = _FakeSoundDevice(rate_ok=False)
+    mic = MicrophoneSource(clock=FakeClock(), sounddevice_module=sd)
+    mic.start()
+    stream = sd.streams[0]
+    assert stream.started and stream.options["samplerate"] == 48000 and stream.options["channels"] == 1
+    callback = stream.options["callback"]
+    for _ in range(4):  # 4 device blocks of 1536 frames at 48 kHz = 4 chunks of 512 at 16 kHz
+        callback(np.full((1536, 1), 0.25, dtype=np.float32), 1536, None, None)
+    chunks = [mic.read() for _ in range(3)]
+    assert all(len(c) == 512 for c in chunks) and float(np.median(chunks[1])) == pytest.approx(0.25, abs=0.01)
+    mic.close()
+    assert stream.closed and mic.read() is None
+
+
+def test_no_microphone_is_a_one_line_error_that_suggests_a_recording():
+    from pupper_bt.voice import MicrophoneSource
+
+    with pytest.raises(TranscriptionError, match="--audio-stream FILE.wav") as err:
+        MicrophoneSource(clock=FakeClock(), sounddevice_module=_FakeSoundDevice(present=False)).start()
+    assert "\n" not in str(err.value)
