@@ -11,7 +11,7 @@ from .backends.mock import MockBackend
 from .backends.ros2 import Ros2Backend
 from .backends.sim import SimBackend
 from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
-from .clock import Clock, FakeClock, MonotonicClock
+from .clock import Clock, FakeClock, LockstepClock, MonotonicClock
 from .commands import DEFAULT_CONFIG_PATH, Command, CommandConfig, CommandSpec, load_config
 from .compiler import Compiled, LanguageToTree, build_tree, clean_utterance
 from .errors import (
@@ -43,7 +43,9 @@ __version__ = "0.1.0"
 # Speech pulls in numpy (and, on first use, faster-whisper): imported on first access, so a
 # text command never pays for it (PEP 562).
 _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speech",
-         "speech_to_text": "speech"}
+         "speech_to_text": "speech", "Listener": "voice", "ListenOptions": "voice",
+         "AudioSource": "voice", "MicrophoneSource": "voice", "WavStreamSource": "voice",
+         "StopWordSpotter": "voice"}
 
 
 def __getattr__(name: str):
@@ -63,6 +65,7 @@ def __getattr__(name: str):
 
 __all__ = [
     "ActionState",
+    "AudioSource",
     "Backend",
     "BackendError",
     "BaseBackend",
@@ -82,6 +85,10 @@ __all__ = [
     "InputError",
     "KarelPupper",
     "KinematicModel",
+    "ListenOptions",
+    "Listener",
+    "LockstepClock",
+    "MicrophoneSource",
     "LanguageToTree",
     "MockBackend",
     "MockParser",
@@ -103,12 +110,14 @@ __all__ = [
     "SimBackend",
     "StopFallback",
     "TerminalConfirm",
+    "StopWordSpotter",
     "Transcriber",
     "Transcript",
     "TranscriptionError",
     "TreeFileError",
     "Turn",
     "answer_items",
+    "WavStreamSource",
     "build_tree",
     "choose_parser",
     "clean_utterance",

@@ -18,6 +18,9 @@ EXPECTED = {
     "load_config", "load_prompt", "make_backend", "make_parser", "printable", "record_audio", "sanitize_commands", "speech_to_text", "__version__",
     # labconfig: the config as the one source of the command set
     "answer_items", "render_prompt", "DEFAULT_CONFIG_PATH", "DEFAULT_PROMPT_PATH",
+    # live voice (issue 12)
+    "AudioSource", "ListenOptions", "Listener", "LockstepClock", "MicrophoneSource", "StopWordSpotter",
+    "WavStreamSource",
 }
 
 
