@@ -8,7 +8,6 @@ Printing stays in run.py: status lines and records go out through the callables 
 from __future__ import annotations
 
 import argparse
-import inspect
 import logging
 import threading
 from typing import Any, Callable
@@ -78,11 +77,9 @@ def listen(
         allow = bool(getattr(args, "allow_unverified", False))
         prefix = f"{args.wake_word.strip().capitalize()}," if args.wake_word else ""
         transcriber = Transcriber(model=args.whisper_model, config=config, prompt_prefix=prefix)
-        kwargs: dict[str, Any] = {}
-        if "allow_unverified" in inspect.signature(Pipeline).parameters:
-            kwargs["allow_unverified"] = allow
         pipeline = Pipeline(parser=choose_parser(config), robot=robot, transcriber=transcriber,
-                            history=False if args.no_history else args.history, **kwargs)
+                            history=False if args.no_history else args.history,
+                            allow_unverified=allow)
         if args.audio_stream is not None:
             path = args.audio_stream.name
             args.audio_stream.close()

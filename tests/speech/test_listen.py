@@ -6,13 +6,14 @@ One test runs the real command line in real time."""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
 from pupper_bt import KarelPupper, LockstepClock, MockBackend, Pipeline, RuleParser, Turn
 from pupper_bt.audio import load_audio, write_wav
+from pupper_bt.history import read_history
 from pupper_bt.voice import ListenOptions, Listener, WavStreamSource
 from tests.conftest import run_cli
 
@@ -46,12 +47,13 @@ def listen(samples, transcriber, tmp_path, *, options=ListenOptions(), pipeline_
     backend = MockBackend(clock=clock, echo=lines.append)
     robot = KarelPupper(backend=backend, clock=clock)
     history = tmp_path / "history.jsonl"
-    pipeline = pipeline_class(parser=RuleParser(), robot=robot, transcriber=transcriber, history=history)
+    pipeline = pipeline_class(parser=RuleParser(), robot=robot, transcriber=transcriber, history=history,
+                              allow_unverified=options.allow_unverified)
     statuses: list[str] = []
     listener = Listener(source=WavStreamSource.from_samples(samples, clock=clock), pipeline=pipeline,
                         options=options, on_status=statuses.append)
     records = listener.run()
-    logged = [json.loads(line) for line in history.read_text().splitlines()] if history.exists() else []
+    logged = read_history(history) if history.exists() else []  # one per utterance (write-ahead)
     return records, logged, backend, statuses
 
 
@@ -152,7 +154,7 @@ def test_ctrl_c_while_a_plan_runs_stops_the_robot_and_keeps_the_record(stream, t
     with pytest.raises(KeyboardInterrupt):
         listener.run()
     assert backend.events[0] == "move forward" and backend.events[-1] == "stop"
-    assert json.loads(history.read_text().splitlines()[-1])["status"] == "PREEMPTED"
+    assert read_history(history)[-1]["status"] == "PREEMPTED"
 
 
 def test_cli_listen_from_a_wav_in_real_time(stream, tmp_path):
@@ -167,7 +169,7 @@ def test_cli_listen_from_a_wav_in_real_time(stream, tmp_path):
     assert plan["status"] == "PREEMPTED" and plan["voice"]["preempted_by"] == "voice"
     assert plan["events"][-1] == "stop"
     assert "[listen] listening" in result.stderr and "[listen] stop: heard" in result.stderr
-    assert len(history.read_text().splitlines()) == len(records) == 2
+    assert len(read_history(history)) == len(records) == 2
 
 
 @pytest.mark.parametrize("args, says", [
