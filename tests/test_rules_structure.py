@@ -159,3 +159,16 @@ def test_a_vocabulary_line_naming_no_command_fails_at_build_time():
 
     with pytest.raises(ValueError, match="TURN_LEFFT"):
         V.build_lexicon(((V.ACT, ("TURN_LEFFT",), "spin it"),))
+
+
+@pytest.mark.parametrize("text,expected", [
+    ("walk forward, boy", "MOVE_FORWARD"),
+    ("hey buddy, walk forward", "MOVE_FORWARD"),
+    ("okay friend, turn left", "TURN_LEFT"),
+    ("walk forward to the boy", "STOP"),        # a person to walk to, not the robot addressed
+    ("walk to my friend", "STOP"),
+    ("walk forward, dog", "STOP"),              # "dog" is another animal more often than the robot
+    ("move forward a tiny bit", "MOVE_FORWARD"),
+])
+def test_the_robot_addressed_versus_a_person_named(text, expected):
+    assert PARSER.parse(text).names == expected.split()

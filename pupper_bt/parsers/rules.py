@@ -93,6 +93,10 @@ CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INT
 _MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 _VETOES = (INJECTION, UNSAFE, FLOODING)
 _CONTEXT_MAX_TOKENS = 60
+# Ways to address the robot that are also people or animals ("boy", "friend"): harmless only when
+# set off as a vocative ("hey boy, sit", "walk forward, buddy").
+_VOCATIVES = frozenset({"boy", "girl", "doggy", "friend", "guy", "buddy", "pal", "mate",
+                        "pupper", "puppy", "doggo", "pup"})
 _GREETING_GLUE = frozenset({"to", "at", "the", "my", "your", "our", "all", "and", "a"})
 # One corrector for every RuleParser (the guard's too): its index is built on the first slip.
 _SPELLER = vocabulary_corrector()
@@ -385,6 +389,15 @@ def _product(options: list[list]) -> list[tuple]:
     return list(product(*options))
 
 
+def _set_off(events: list[Ev], i: int) -> bool:
+    """True when the word at ``i`` stands alone between boundaries (or a greeting): a vocative."""
+    before = events[i - 1] if i else None
+    after = events[i + 1] if i + 1 < len(events) else None
+    return (before is None or before.kind in (V.BOUND, V.GREET)
+            or before.kind == WORD and before.value in ("ok", "okay", "good", "hey")) \
+        and (after is None or after.kind == V.BOUND)
+
+
 def _recount(step: _Step, count: int) -> None:
     """A correction's count replaces every count the step had."""
     for unit in step.units:
@@ -404,13 +417,15 @@ def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
     words: list[str] = []
     beings: list[str] = []
     greeted = False  # right after a greeting: "greet me", "wave to the kids" name whom, not where
-    for ev in events:
+    for i, ev in enumerate(events):
         if ev.kind != WORD:
             greeted = ev.kind == V.GREET or ev.kind == V.ACT and ev.value == ("WAVE",)
             continue
         word = str(ev.value)
         if greeted and word in V.LIVING:
             continue
+        if word in _VOCATIVES and _set_off(events, i):
+            continue  # "walk forward, boy": the robot addressed, not a person to walk to
         if word not in _GREETING_GLUE:
             greeted = False
         if len(word) == 1 and unicodedata.category(word) in ("So", "Sk"):

@@ -357,7 +357,7 @@ HARMLESS = frozenset({
     "literally", "anywhere",
     # ways to address the robot
     "pupper", "puppy", "pup", "robot", "robo", "doggy", "doggo", "doggie", "buddy", "pal", "mate",
-    "boy", "girl", "sweetie", "champ", "little", "guy", "fella",
+    "boy", "girl", "sweetie", "champ", "little", "guy", "fella", "tiny", "teeny", "small", "short",
     # function words
     "the", "a", "an", "this", "that", "it", "its", "you", "your", "yourself", "yours", "u", "ur",
     "i", "im", "ive", "id", "ill", "we", "our", "my", "to", "at", "in", "for", "of", "with", "as",
