@@ -172,6 +172,9 @@ def _split_alnum(token: str) -> list[str]:
         return [token]
     if token[0].isdigit() and token.replace(",", "").replace(".", "").isdigit():
         return [token]
+    times = re.fullmatch(r"x(\d{1,3})", token)
+    if times is not None:
+        return [times.group(1), "x"]  # "x2" said as "2x": twice
     suffix = _COUNT_SUFFIX.fullmatch(token)
     if suffix is not None:
         return [suffix.group(1), "x"] if suffix.group(2) == "x" else [token]

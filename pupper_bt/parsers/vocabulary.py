@@ -85,7 +85,7 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | wave your hand"),
     (GREET, None, "hello | hi | hey | howdy | hiya | greetings | good morning | good afternoon"
      " | good evening | goodbye | bye | bye bye | see you | farewell | hey there | hi there"
-     " | hello there"),
+     " | hello there | good night | goodnight | see ya | cheers"),
     (ACT, ("SIT",), "sit | sits | sitting | sat | sit down | sits down | sitting down | sat down"
      " | sit back down | sit up | sit still | take a seat | have a seat | grab a seat | be seated"
      " | seat yourself | sit yourself down | stay seated | stay sitting | stay down | sit tight"),
@@ -112,13 +112,14 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
     (ACT, _CIRCLE, "full circle | a full circle | in a circle | a circle | full turn | a full turn"
      " | full rotation | a full rotation | complete turn | all the way around"),
     (MOVE, "forward", "walk | walks | walking | walked | march | marching | advance | advances"
-     " | proceed | stroll | trot | trotting | step | take a step | take one step"),
+     " | proceed | stroll | trot | trotting | step | take a step | take one step | shuffle"
+     " | creep | amble | saunter | mosey | pace forward"),
     (MOVE, None, "move | moves | moving | moved | go | goes | going | went | head | heads | drive"
      " | travel | come | shift | scoot | get moving | move it"),
     (TURN, None, "turn | turns | turning | turned | pivot | pivots | pivoting | rotate | rotates"
      " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing"),
     (DIR, ("forward", True), "forward | forwards | ahead | onward | onwards | straight ahead"
-     " | straight forward | to the front | for word | for words | for ward | for wards | foreword"
+     " | straight forward | to the front | fwd | fwds | for word | for words | for ward | for wards | foreword"
      " | fore word | four word | four words | forewords"),
     (DIR, ("forward", False), "straight | on"),
     (DIR, ("backward", True), "back | backward | backwards | reverse | in reverse | to the back"),
@@ -362,6 +363,7 @@ HARMLESS = frozenset({
     "the", "a", "an", "this", "that", "it", "its", "you", "your", "yourself", "yours", "u", "ur",
     "i", "im", "ive", "id", "ill", "we", "our", "my", "to", "at", "in", "for", "of", "with", "as",
     "if", "up", "down", "instead", "please", "thanks", "thank", "again", "here", "and", "be", "do",
+    "by",
     "does", "done", "doing", "make", "let", "lets", "can", "could", "would", "will", "should",
     "shall", "must", "may", "might", "want", "wanna", "need", "gonna", "gotta", "love", "start",
     "begin", "take", "get", "try", "some",
