@@ -70,6 +70,7 @@ from __future__ import annotations
 
 import logging
 import unicodedata
+from itertools import product
 from dataclasses import dataclass, replace
 
 from ..commands import Command, CommandConfig
@@ -234,7 +235,7 @@ class RuleParser:
         if not slips or len(slips) > 2 or len(slips) != len(set(result.unknown)):
             return result
         readings: dict[tuple[str, ...], tuple[RuleResult, dict[str, str]]] = {}
-        for choice in _product([[(i, w) for w in words] for i, words in slips.items()]):
+        for choice in product(*([(i, w) for w in words] for i, words in slips.items())):
             trial = list(tokens)
             fixed = dict(spelled)
             for i, word in choice:
@@ -381,12 +382,6 @@ class RuleParser:
             if flags[flag]:
                 return _refuse(category, None, **extra)
         return _refuse(NOTHING, None, **extra)
-
-
-def _product(options: list[list]) -> list[tuple]:
-    from itertools import product
-
-    return list(product(*options))
 
 
 def _set_off(events: list[Ev], i: int) -> bool:

@@ -17,7 +17,8 @@ import json
 import math
 from typing import Any, Callable
 
-from .runtime import MARKER_TOPIC, SIM_POSE_TOPIC, SIM_STATE_TOPIC, normalise_namespace, reliable_qos
+from .runtime import (MARKER_TOPIC, SIM_POSE_TOPIC, SIM_STATE_TOPIC, NodeOwner, normalise_namespace,
+                      reliable_qos)
 
 __all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "STATE_COLOURS", "main"]
 
@@ -31,7 +32,7 @@ STATE_COLOURS = {  # RGBA
 }
 
 
-class PupperMarker:
+class PupperMarker(NodeOwner):
     """Turns poses into RViz markers. Construction does nothing; :meth:`open` creates the node."""
 
     def __init__(self, *, namespace: str = "", frame_id: str = "odom",
@@ -64,11 +65,6 @@ class PupperMarker:
         self._pub = node.create_publisher(Marker, MARKER_TOPIC, qos)
         self._node = node
         return node
-
-    def close(self) -> None:
-        if self._node is not None:
-            self._node.destroy_node()
-            self._node = None
 
     def _on_state(self, msg: Any) -> None:
         try:

@@ -18,6 +18,7 @@ from typing import Any
 from ..errors import BackendError
 
 __all__ = [
+    "NodeOwner",
     "CMD_VEL_TOPIC",
     "HIGH_LEVEL_TOPIC",
     "SIM_POSE_TOPIC",
@@ -142,3 +143,15 @@ def reliable_qos(depth: int = 10) -> Any:
         reliability=ReliabilityPolicy.RELIABLE,
         durability=DurabilityPolicy.VOLATILE,
     )
+
+
+class NodeOwner:
+    """What every pupper_bt node object shares: it owns at most one rclpy node, made in ``open()``,
+    and ``close()`` destroys it (idempotent, so a shutdown path may call it twice)."""
+
+    _node: Any = None
+
+    def close(self) -> None:
+        if self._node is not None:
+            self._node.destroy_node()
+            self._node = None

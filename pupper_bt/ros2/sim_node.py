@@ -53,6 +53,7 @@ from .runtime import (
     HIGH_LEVEL_TOPIC,
     SIM_POSE_TOPIC,
     SIM_STATE_TOPIC,
+    NodeOwner,
     init_context,
     normalise_namespace,
     reliable_qos,
@@ -68,7 +69,7 @@ STARTED_MESSAGE = "Pupper ROS2 simulator started.\nListening on {cmd_vel} and {h
 _PRINT_WHILE_MOVING_S = 1.0
 
 
-class PupperSim:
+class PupperSim(NodeOwner):
     """The simulator on an rclpy node. Construction does nothing; :meth:`open` creates the node.
 
     All callbacks run in the one executor thread that spins the node, so the model needs no lock.
@@ -137,11 +138,6 @@ class PupperSim:
         node.create_timer(1.0 / self.rate_hz, self._on_timer)
         self._node = node
         return node
-
-    def close(self) -> None:
-        if self._node is not None:
-            self._node.destroy_node()
-            self._node = None
 
     # -- callbacks --------------------------------------------------------------------------
     def _arrival(self, info: Any) -> float:
