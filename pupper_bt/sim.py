@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .ros2.sim_node import main
+from .ros2.launch import main
 
 if __name__ == "__main__":
     raise SystemExit(main())

@@ -63,7 +63,7 @@ def test_behaviours_and_core_never_import_rclpy_or_whisper_at_module_level():
 
 def test_library_never_prints():
     # Front ends print; confirm.py is the prompt a front end shows a person at its terminal.
-    allowed = {"run.py", "__main__.py", "mock.py", "evaluate.py", "sim.py", "sim_node.py",
+    allowed = {"run.py", "__main__.py", "mock.py", "evaluate.py", "sim.py", "launch.py",
                "confirm.py", "topic.py"}
     for path in PACKAGE.rglob("*.py"):
         if path.name in allowed:

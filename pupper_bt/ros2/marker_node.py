@@ -20,7 +20,7 @@ from typing import Any, Callable
 from .runtime import (MARKER_TOPIC, SIM_POSE_TOPIC, SIM_STATE_TOPIC, NodeOwner, normalise_namespace,
                       reliable_qos)
 
-__all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "STATE_COLOURS", "main"]
+__all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "STATE_COLOURS"]
 
 MARKER_STARTED_MESSAGE = "Pupper RViz marker node started."
 
@@ -96,14 +96,3 @@ class PupperMarker(NodeOwner):
         r, g, b, a = STATE_COLOURS.get(self.state, (0.5, 0.5, 0.5, 1.0))
         marker.color.r, marker.color.g, marker.color.b, marker.color.a = r, g, b, a
         return marker
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m pupper_bt.ros2.marker_node`` / ``ros2 run llm_pupper_sim pupper_marker_node``."""
-    from .sim_node import run_nodes
-
-    return run_nodes(argv, sim=False, marker=True, prog="pupper_marker_node")
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

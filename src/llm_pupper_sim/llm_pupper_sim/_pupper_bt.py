@@ -26,7 +26,7 @@ def _candidates():
 
 def _has_pupper_bt(python):
     try:
-        return subprocess.run([str(python), "-c", "import pupper_bt.ros2.sim_node"],
+        return subprocess.run([str(python), "-c", "import pupper_bt.ros2.launch"],
                               capture_output=True, timeout=60).returncode == 0
     except (OSError, subprocess.SubprocessError):
         return False
@@ -35,7 +35,7 @@ def _has_pupper_bt(python):
 def run(*, sim, marker, prog, module_args):
     """Run the node(s) with pupper_bt, here or re-executed in a Python that has it."""
     try:
-        from pupper_bt.ros2.sim_node import run_nodes
+        from pupper_bt.ros2.launch import run_nodes
     except ImportError as exc:
         here = Path(sys.executable).absolute()
         for python in _candidates():

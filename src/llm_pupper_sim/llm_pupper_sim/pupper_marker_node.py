@@ -11,7 +11,7 @@ from llm_pupper_sim._pupper_bt import run
 
 def main():
     return run(sim=False, marker=True, prog="pupper_marker_node",
-               module_args=["pupper_bt.ros2.marker_node"])
+               module_args=["pupper_bt.marker"])
 
 
 if __name__ == "__main__":
