@@ -85,6 +85,7 @@ class CommandAction(py_trees.behaviour.Behaviour):
         try:
             progress = self._backend.poll(self.command)
         except Exception as exc:
+            log.warning("%s: backend poll failed, the command fails: %s", self.command, exc)
             self.feedback_message = f"backend failed during {self.command}: {exc}"
             return Status.FAILURE
         elapsed = self._elapsed()

@@ -13,6 +13,7 @@ commands_config.json", and one the config adds (``LIE_DOWN``) is accepted.
 from __future__ import annotations
 
 import json
+import logging
 import re
 from dataclasses import dataclass
 from typing import Iterable
@@ -20,6 +21,8 @@ from typing import Iterable
 from .commands import Command, CommandConfig, load_config
 
 __all__ = ["Plan", "sanitize_commands", "answer_items", "DEFAULT_MAX_COMMANDS"]
+
+log = logging.getLogger("pupper_bt")
 
 DEFAULT_MAX_COMMANDS = 8
 # Longer than any honest answer for <= 64 commands; bounds the work done on hostile input.
@@ -145,6 +148,7 @@ def sanitize_commands(
     try:
         config = config if config is not None else load_config()
     except Exception as exc:  # fail-closed even if the packaged config is broken
+        log.error("sanitize_commands: no valid commands config, refusing every plan: %s", exc)
         return Plan.stop(f"no valid commands config ({exc})")
     if max_commands is None:
         max_commands = config.max_commands
@@ -156,6 +160,7 @@ def sanitize_commands(
         if not isinstance(raw, str):
             raw = "\n".join(str(line) for line in raw)
     except Exception as exc:  # a hostile iterable: refuse rather than propagate
+        log.warning("sanitize_commands: unreadable answer, refused: %r", exc)
         return Plan.stop(f"unreadable answer ({type(exc).__name__})")
     if len(raw) > _MAX_RAW_CHARS:
         return Plan.stop(f"answer too long ({len(raw)} characters)", [_shorten(raw)])
