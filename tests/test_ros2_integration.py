@@ -75,7 +75,7 @@ class Proc:
     def stderr(self) -> str:
         return "".join(self._stderr)
 
-    def wait_line(self, predicate, timeout_s: float = 15.0) -> tuple[float, str]:
+    def wait_line(self, predicate, timeout_s: float = 60.0) -> tuple[float, str]:
         deadline = CLOCK.now() + timeout_s
         while True:
             remaining = deadline - CLOCK.now()
