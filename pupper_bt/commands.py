@@ -37,11 +37,12 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from .errors import ConfigError
 from .jsonfile import load_model
+from .robot_profile import MAX_ANIMATION_S, ActiveRobot, RobotProfile, check_motion, derive_commands
 
 __all__ = [
     "Command", "CommandSpec", "CommandConfig", "Limits", "load_config", "DEFAULT_CONFIG_PATH",
     "COMMAND_NAME_PATTERN", "CEILING_LINEAR_MPS", "CEILING_ANGULAR_RADPS", "MAX_DURATION_S",
-    "DEFAULT_MAX_LINEAR_MPS", "DEFAULT_MAX_ANGULAR_RADPS",
+    "DEFAULT_MAX_LINEAR_MPS", "DEFAULT_MAX_ANGULAR_RADPS", "MAX_DURATION_BY_KIND",
 ]
 
 #: What a command name looks like (built-in or defined by a config).
@@ -54,8 +55,11 @@ CEILING_ANGULAR_RADPS = 2.1
 #: The speeds allowed when a config has no ``limits`` block (a small robot on a lab table).
 DEFAULT_MAX_LINEAR_MPS = 0.3
 DEFAULT_MAX_ANGULAR_RADPS = 1.2
-#: The longest one command may run: a plan is re-checked by a person between utterances.
+#: The longest one motion may run: a plan is re-checked by a person between utterances.
 MAX_DURATION_S = 3.0
+#: Per kind: a motion keeps the 3 s cap; a posture or trick may be a recorded animation (the real
+#: Pupper's last up to 13.7 s) and moves the robot on the spot.
+MAX_DURATION_BY_KIND = {"motion": MAX_DURATION_S, "high_level": MAX_ANIMATION_S, "stop": MAX_DURATION_S}
 #: The longest a command may take before it counts as failed and the robot is stopped.
 MAX_TIMEOUT_S = 60.0
 
@@ -219,10 +223,11 @@ def _check_spec(name: Command, spec: CommandSpec, limits: Limits) -> InitErrorDe
         return _bound(loc + ("angular_z_radps",), spec.angular_z_radps,
                       f"|{spec.angular_z_radps}| rad/s is above the limit {limits.max_angular_radps} "
                       f"rad/s (limits.max_angular_radps may be raised up to {CEILING_ANGULAR_RADPS})")
-    if spec.duration_s > MAX_DURATION_S:
+    if spec.duration_s > MAX_DURATION_BY_KIND[spec.kind]:
         return _bound(loc + ("duration_s",), spec.duration_s,
-                      f"{spec.duration_s} s is above the limit {MAX_DURATION_S} s per command "
-                      "(repeat the command for longer)")
+                      f"{spec.duration_s} s is above the limit {MAX_DURATION_BY_KIND[spec.kind]} s "
+                      f"per {spec.kind} command" + (" (repeat the command for longer)"
+                                                    if spec.kind == "motion" else ""))
     if spec.timeout_s < spec.duration_s:
         return _bound(loc + ("timeout_s",), spec.timeout_s,
                       f"timeout_s ({spec.timeout_s}) must be at least duration_s ({spec.duration_s})")
@@ -239,6 +244,10 @@ class CommandConfig(BaseModel):
     max_commands: StrictInt = Field(8, ge=1, le=64)
     limits: Limits = Limits()
     commands: Mapping[Command, CommandSpec]
+    #: Real robots' profiles by name (see robot_profile.py); each is checked at load.
+    robots: Mapping[StrictStr, RobotProfile] = {}
+    #: Set on a config made by for_robot(): the robot it runs on.
+    robot: ActiveRobot | None = None
 
     @field_validator("commands", mode="before")
     @classmethod
@@ -263,6 +272,10 @@ class CommandConfig(BaseModel):
         said_for: dict[str, Command] = {}
         for name, spec in self.commands.items():
             problem = _check_spec(name, spec, self.limits)
+            if self.robot is not None and spec.kind == "motion":  # the robot's band says more
+                bad = check_motion(self.robot.profile, self.robot.name, name.value, spec)
+                if bad is not None:
+                    problem = _bound(("commands", name.value, bad[0]), bad[1], bad[2])
             for phrase in spec.phrases:
                 other = said_for.setdefault(phrase.lower(), name)
                 if other is not name and problem is None:
@@ -274,7 +287,39 @@ class CommandConfig(BaseModel):
                 spec = spec.model_copy(update={"high_level": name.value})
             filled[name] = spec
         object.__setattr__(self, "commands", filled)
+        for robot in self.robots:  # a profile that cannot run is an error now, not on the robot
+            self._derive(robot)
         return self
+
+    def _derive(self, robot: str) -> "CommandConfig":
+        specs = {name.value: spec.model_dump() for name, spec in self.commands.items()}
+        profile = self.robots[robot]
+        derived, dropped = derive_commands(profile, robot, specs)
+        band = profile.speeds
+        data = {"max_commands": self.max_commands, "commands": derived,
+                "limits": {"max_linear_mps": min(band.max_linear_mps, CEILING_LINEAR_MPS),
+                           "max_angular_radps": min(band.max_angular_radps, CEILING_ANGULAR_RADPS)},
+                "robot": ActiveRobot(name=robot, profile=profile, dropped=dropped)}
+        try:
+            return type(self).model_validate(data)
+        except ValidationError as exc:  # located in the profile, where the fix goes
+            first = exc.errors()[0]
+            loc = tuple(first["loc"])
+            where = ("robots", robot) + (loc if loc[:1] != ("limits",) else ("speeds",) + loc[1:])
+            raise ValidationError.from_exception_data(type(self).__name__, [
+                _bound(where, first.get("input"), first["msg"])]) from exc
+
+    def for_robot(self, robot: str) -> "CommandConfig":
+        """The config a backend for ``robot`` (a ``robots`` entry, e.g. "pupper-v3") runs with: the
+        profile's speeds, animations and disabled commands applied, checked against its band.
+        ConfigError (one line) if the config has no such profile."""
+        if self.robot is not None and self.robot.name == robot:
+            return self
+        if robot not in self.robots:
+            have = ", ".join(self.robots) or "none"
+            raise ConfigError(f"the commands config has no robots.{robot} section (it has: {have}): "
+                              "copy it from the packaged commands_config.json")
+        return self._derive(robot)
 
     def spec(self, command: Command | str) -> CommandSpec:
         """The spec of an enabled command; ConfigError (one line) for a disabled or unknown one."""
@@ -295,6 +340,8 @@ class CommandConfig(BaseModel):
             command = Command(name)
         except ValueError:
             return f"{name!r} is not an allowed command"
+        if self.robot is not None and command.value in self.robot.dropped:
+            return self.robot.dropped[command.value]
         if command.builtin:
             return f"{command} is disabled in commands_config.json"
         return f"{command} is not a command in commands_config.json"

@@ -78,8 +78,14 @@ def test_limits_can_be_raised_only_up_to_pupper_v3s_caps(tmp_path, data):
 
 
 def test_duration_and_timeout(tmp_path, data):
+    # Per kind: a motion keeps the 3 s cap; a gesture may be a recorded animation (up to 15 s).
+    data["commands"]["MOVE_FORWARD"].update(duration_s=3.5, timeout_s=5.0)
+    refuse(tmp_path, data, r"MOVE_FORWARD\.duration_s: 3\.5 s is above the limit 3\.0 s")
+    data["commands"]["MOVE_FORWARD"].update(duration_s=1.0, timeout_s=3.0)
     data["commands"]["WAVE"].update(duration_s=3.5, timeout_s=5.0)
-    refuse(tmp_path, data, r"WAVE\.duration_s: 3\.5 s is above the limit 3\.0 s")
+    assert load_config(write(tmp_path, data)).spec("WAVE").duration_s == 3.5
+    data["commands"]["WAVE"].update(duration_s=15.5, timeout_s=20.0)
+    refuse(tmp_path, data, r"WAVE\.duration_s: 15\.5 s is above the limit 15\.0 s")
     data["commands"]["WAVE"].update(duration_s=3.0, timeout_s=2.0)
     refuse(tmp_path, data, r"WAVE\.timeout_s: timeout_s \(2\.0\) must be at least duration_s \(3\.0\)")
 
