@@ -82,8 +82,24 @@ def run_safely(robot, body):
         robot.close()
 
 
+def supervised(pipeline):
+    """On the real robot (``--mode real``): a Supervisor that asks before every plan, or None.
+    A real run nobody can answer is refused before the robot is touched (SystemExit 2)."""
+    if getattr(pipeline.robot, "mode", None) != "real":
+        return None
+    from pupper_bt import NOT_INTERACTIVE, Supervisor
+
+    if not TerminalConfirm.available():
+        print(f"error: {NOT_INTERACTIVE}", file=sys.stderr)
+        raise SystemExit(2)
+    pipeline.confirm = Supervisor.confirmed  # asked once, by the supervisor
+    print(f"pupper-v3: {pipeline.robot.config.robot.profile.layout_note()}", file=sys.stderr)
+    return Supervisor(config=pipeline.robot.config)
+
+
 def run_loop(pipeline, argv, parser_label, prompt="Command> ", verbose=False):
     """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
+    supervisor = supervised(pipeline)
     if TerminalConfirm.available() and pipeline.confirm is None:
         # A person is at the terminal: a model plan the rules could not verify is shown and asked
         # about ("Run MOVE_FORWARD? [y/N]", default no), never run silently.
@@ -95,6 +111,8 @@ def run_loop(pipeline, argv, parser_label, prompt="Command> ", verbose=False):
             print(f"User command: {text}")
             turn = pipeline.plan_text(text)
             show(turn, parser_label, verbose)
+            if supervisor is not None:
+                turn = supervisor.review(turn)
             turn = pipeline.execute(turn)
             any_failed |= failed(turn)
             print()

@@ -24,7 +24,8 @@ def main(argv):
     p.add_argument("commands", nargs="*", help="commands to run (default: read them interactively)")
     p.add_argument("--parser", default="ollama", choices=["ollama", "openai", "rules", "mock"])
     p.add_argument("--namespace", default="", help="ROS 2 namespace of the simulator or robot")
-    p.add_argument("--mode", default="sim", choices=["sim", "mock"], help="mock: no ROS 2 needed")
+    p.add_argument("--mode", default="sim", choices=["sim", "mock", "real"],
+                   help="mock: no ROS 2 needed; real: a Pupper v3, each plan confirmed by you")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)

@@ -14,7 +14,7 @@ understood the robot gets STOP, never a guess. Start `python -m pupper_bt.sim` f
 import argparse
 import sys
 
-from _lab import failed, run_safely, show
+from _lab import failed, run_safely, show, supervised
 from _pupper_path import PROMPT_PATH
 from karel_pupper import KarelPupper
 from pupper_bt import MonotonicClock, Pipeline, Transcriber, make_parser, record_audio
@@ -33,13 +33,16 @@ def main(argv):
     p.add_argument("--repeat", action="store_true", help="keep recording until Ctrl+C")
     p.add_argument("--parser", default="ollama", choices=["ollama", "openai", "rules", "mock"])
     p.add_argument("--whisper-model", default=None, help="faster-whisper model path or name")
-    p.add_argument("--mode", default="sim", choices=["sim", "mock"])
+    p.add_argument("--mode", default="sim", choices=["sim", "mock", "real"],
+                   help="mock: no ROS 2 needed; real: a Pupper v3, each plan confirmed by you")
     p.add_argument("--namespace", default="")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
 
     if (args.audio_stream or args.wake_word) and not args.listen:
         p.error("--audio-stream and --wake-word work only with --listen")
+    if args.mode == "real" and args.listen:
+        p.error("--listen is not available with --mode real: a person confirms every plan; use --record 4")
     # Listening is real time, so even the mock robot runs on the wall clock then.
     robot = KarelPupper(mode=args.mode, namespace=args.namespace,
                         **({"clock": MonotonicClock()} if args.listen else {}))
@@ -47,6 +50,7 @@ def main(argv):
     def body():
         pipeline = Pipeline(parser=make_parser(args.parser, config=robot.config, prompt_path=PROMPT_PATH),
                             robot=robot, transcriber=Transcriber(model=args.whisper_model, config=robot.config))
+        supervisor = supervised(pipeline)
         if args.listen:
             return listen(pipeline)
         any_failed = False
@@ -55,6 +59,8 @@ def main(argv):
                 print(f"Audio: {path}")
                 turn = pipeline.plan_audio(path)
                 show(turn, "LLM", args.verbose)
+                if supervisor is not None:
+                    turn = supervisor.review(turn)
                 turn = pipeline.execute(turn)
                 any_failed |= failed(turn)
                 print()

@@ -8,6 +8,7 @@ from __future__ import annotations
 from .backends import make_backend
 from .backends.base import ActionState, Backend, BaseBackend, Progress
 from .backends.mock import MockBackend
+from .backends.pupper_v3 import PupperV3Backend
 from .backends.ros2 import Ros2Backend
 from .backends.sim import SimBackend
 from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
@@ -37,6 +38,8 @@ from .pipeline import Pipeline, Turn
 from .sanitize import Plan, answer_items, sanitize_commands
 from .terminal import printable
 from .confirm import TerminalConfirm
+from .robot_profile import RobotProfile
+from .supervise import NOT_INTERACTIVE, Supervisor
 
 __version__ = "0.1.0"
 
@@ -103,7 +106,11 @@ __all__ = [
     "Posture",
     "Progress",
     "PupperError",
+    "NOT_INTERACTIVE",
+    "PupperV3Backend",
+    "RobotProfile",
     "Ros2Backend",
+    "Supervisor",
     "RuleParser",
     "RuleResult",
     "SafetyGuard",

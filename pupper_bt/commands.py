@@ -296,7 +296,9 @@ class CommandConfig(BaseModel):
         profile = self.robots[robot]
         derived, dropped = derive_commands(profile, robot, specs)
         band = profile.speeds
-        data = {"max_commands": self.max_commands, "commands": derived,
+        kept = {k: getattr(self, k) for k in type(self).model_fields
+                if k not in ("commands", "limits", "robots", "robot")}
+        data = {**kept, "commands": derived,
                 "limits": {"max_linear_mps": min(band.max_linear_mps, CEILING_LINEAR_MPS),
                            "max_angular_radps": min(band.max_angular_radps, CEILING_ANGULAR_RADPS)},
                 "robot": ActiveRobot(name=robot, profile=profile, dropped=dropped)}

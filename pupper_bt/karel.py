@@ -1,8 +1,9 @@
 """The lab's KarelPupper API: one method per command, each run to completion through a tree.
 
 ``KarelPupper(mode="mock")`` prints ``[MOCK PUPPER] ...``; ``mode="sim"`` drives the ROS 2 simulator
-(``python -m pupper_bt.sim``) through the ROS 2 bridge backend; ``mode="real"`` is the same bridge
-aimed at the real robot's topics (see the README before using it). Every method, and
+(``python -m pupper_bt.sim``) through the ROS 2 bridge backend; ``mode="real"`` drives a real Pupper v3
+through its own interface (the ``pupper-v3`` backend and the config's ``robots.pupper-v3`` profile:
+walking controller, cmd_vel_mux, animations; see the README's "On the real robot" first). Every method, and
 :func:`execute_commands`, goes through ``build_tree()`` and the ``Executive``, so the lab's scripts
 get the same timeouts, STOP fallbacks and always-stop-on-exit as the CLI.
 """
@@ -50,11 +51,15 @@ class KarelPupper:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
         self.mode = mode
-        self.config = config if config is not None else load_config()
+        config = config if config is not None else load_config()
+        # The real robot runs the config as its profile has it (speeds within its band, animations).
+        self.config = config.for_robot("pupper-v3") if mode == "real" and backend is None else config
         self.clock = clock if clock is not None else (FakeClock() if mode == "mock" else MonotonicClock())
         if backend is None:
             if mode == "mock":
                 backend = make_backend("mock", clock=self.clock, config=self.config, echo=echo)
+            elif mode == "real":
+                backend = make_backend("pupper-v3", clock=self.clock, config=self.config)
             else:
                 backend = make_backend("ros2", clock=self.clock, config=self.config, namespace=namespace)
         self.backend = backend

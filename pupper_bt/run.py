@@ -33,6 +33,7 @@ from .parsers import PARSERS, make_parser
 from .pipeline import Pipeline, Turn
 from .render import graphviz_available, render, unicode_tree
 from .signals import INTERRUPTED_EXIT_CODE, StopSignals
+from .supervise import NO_SHORTCUT, NOT_INTERACTIVE, Supervisor
 from .terminal import EscapingFormatter, error_line, printable
 
 __all__ = ["main", "build_arg_parser"]
@@ -77,13 +78,18 @@ def build_arg_parser() -> argparse.ArgumentParser:
                              + ", ".join(_example_trees()))
     source.add_argument("--listen", action="store_true",
                         help='listen continuously and act when speech ends; say "stop" to interrupt (see --audio-stream)')
+    source.add_argument("--emergency-stop", action="store_true",
+                        help="with --backend pupper-v3: publish /emergency_stop (the robot is damped "
+                             "until a person re-activates it with the joystick) and exit")
     p.add_argument("--parser", choices=PARSERS, default="auto",
                    help="auto (default): the offline rule parser; only a request it cannot verify "
                         "goes to Ollama at OLLAMA_URL, if reachable")
     p.add_argument("--allow-unverified", action="store_true",
                    help="run a language model's plan for a request the rules could not verify "
                         "without asking (the safety veto and limits still apply)")
-    p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
+    p.add_argument("--backend", choices=BACKENDS, default="mock",
+                   help="mock (default) prints; sim simulates; ros2 drives the ROS 2 simulator; "
+                        "pupper-v3 drives a real Pupper v3 (every plan is confirmed by a person)")
     p.add_argument("--dry-run", action="store_true", help="compile and show the tree; execute nothing")
     p.add_argument("--render", metavar="PATH", type=Path, help="draw the tree to PATH (.dot; .svg/.png need Graphviz)")
     p.add_argument("--plot", metavar="FILE", type=Path,
@@ -241,7 +247,15 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     if not args.no_history:
         check_history(args.history)  # before anything moves: no motion without its record
     _llm_timeout(args)  # a bad $PUPPER_LLM_TIMEOUT is a usage error, before any parser exists
+    real = args.backend == "pupper-v3"
+    if real and args.allow_unverified:
+        raise InputError(NO_SHORTCUT)
+    if real and not args.dry_run and (not TerminalConfirm.available() or args.text == "-"):
+        raise InputError(NOT_INTERACTIVE)
     config = load_config(args.config)
+    if real:
+        config = config.for_robot("pupper-v3")
+        out.note(f"pupper-v3: {config.robot.profile.layout_note()}")
     if args.plot is not None:
         from .plot import check_plot
 
@@ -262,6 +276,8 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     safety: dict[str, Any] = {"allow_unverified": args.allow_unverified}
     if TerminalConfirm.available() and args.text != "-":
         safety["confirm"] = TerminalConfirm()
+    if real:  # asked once, by the supervisor, for every plan (see supervise.py)
+        safety["confirm"] = Supervisor.confirmed
 
     name = "plan"
     if args.tree is not None:
@@ -298,6 +314,8 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 
         recorder = PathRecorder(backend, clock=clock)
         recorder.begin()
+    if real and not args.dry_run:
+        turn = Supervisor(config=config).review(turn)
     _show_plan(turn, out)
     root = pipeline.tree(turn, name=name)
     if not args.quiet and turn.error_kind != "input":
@@ -334,6 +352,27 @@ def _listen(args: argparse.Namespace, out: _Printer) -> int:
     except PupperError as exc:
         print(f"error: {error_line(str(exc))}", file=sys.stderr, flush=True)
         return 2
+    return 0
+
+
+def _emergency_stop(args: argparse.Namespace) -> int:
+    """--emergency-stop: the hard stop a person asks for, on the real robot only."""
+    if args.backend != "pupper-v3":
+        print("error: --emergency-stop needs --backend pupper-v3 (the simulator has no e-stop: "
+              "use --text stop)", file=sys.stderr, flush=True)
+        return 2
+    try:
+        backend = make_backend("pupper-v3", clock=MonotonicClock(), config=load_config(args.config))
+        backend.connect()
+    except PupperError as exc:
+        print(f"error: {error_line(str(exc))}", file=sys.stderr, flush=True)
+        return 2
+    try:
+        backend.emergency_stop()
+    finally:
+        backend.close()
+    print(f"emergency stop sent on {backend.profile.topics.emergency_stop}: the robot stays damped "
+          "until a person re-activates it with the joystick", file=sys.stderr, flush=True)
     return 0
 
 
@@ -388,8 +427,15 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
+    if args.backend == "pupper-v3" and (args.listen or args.audio_stream or args.push_to_talk
+                                        or args.wake_word):
+        print("error: listening is not available on the real robot yet: a person confirms every "
+              "plan there; use --record SECONDS or --text", file=sys.stderr, flush=True)
+        return 2
     if args.listen or args.audio_stream or args.push_to_talk or args.wake_word:
         return _listen(args, out)
+    if args.emergency_stop:
+        return _emergency_stop(args)
     ctx: dict[str, Any] = {"pipeline": None, "robot": None}
     error: str | None = None
     code = 2

@@ -21,6 +21,8 @@ EXPECTED = {
     # live voice (issue 12)
     "AudioSource", "ListenOptions", "Listener", "LockstepClock", "MicrophoneSource", "StopWordSpotter",
     "WavStreamSource",
+    # the real Pupper v3 (issue 17)
+    "NOT_INTERACTIVE", "PupperV3Backend", "RobotProfile", "Supervisor",
 }
 
 
@@ -62,9 +64,10 @@ def test_behaviours_and_core_never_import_rclpy_or_whisper_at_module_level():
 
 
 def test_library_never_prints():
-    # Front ends print; confirm.py is the prompt a front end shows a person at its terminal.
+    # Front ends print; confirm.py and supervise.py (the real robot's) are the prompts a front end
+    # shows a person at its terminal.
     allowed = {"run.py", "__main__.py", "mock.py", "evaluate.py", "sim.py", "sim_node.py",
-               "confirm.py", "topic.py"}
+               "confirm.py", "supervise.py", "topic.py"}
     for path in PACKAGE.rglob("*.py"):
         if path.name in allowed:
             continue

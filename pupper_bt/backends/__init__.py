@@ -1,5 +1,6 @@
 """Backends: the only code that moves the robot. ``mock`` prints, ``sim`` simulates in-process,
-``ros2`` publishes to ROS 2 topics. Heavy ones are imported lazily by :func:`make_backend`."""
+``ros2`` drives the ROS 2 simulator,
+``pupper-v3`` a real Pupper v3 through its own interface (controllers, mux, animations). Heavy ones are imported lazily by :func:`make_backend`."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ __all__ = [
     "ActionState", "Backend", "BaseBackend", "Progress", "MockBackend", "BACKENDS", "make_backend",
 ]
 
-BACKENDS = ("mock", "sim", "ros2")
+BACKENDS = ("mock", "sim", "ros2", "pupper-v3")
 
 
 def make_backend(
@@ -32,4 +33,8 @@ def make_backend(
         from .ros2 import Ros2Backend
 
         return Ros2Backend(clock=clock, config=config, **options)
+    if name == "pupper-v3":
+        from .pupper_v3 import PupperV3Backend
+
+        return PupperV3Backend(clock=clock, config=config, **options)
     raise BackendError(f"unknown backend {name!r}: choose one of {', '.join(BACKENDS)}")

@@ -1,0 +1,81 @@
+"""Supervision on the real robot: every plan is shown with what it will do and needs a person's yes.
+
+On ``--backend pupper-v3`` (and the lab's ``--mode real``) no plan runs unasked, verified or not:
+
+    On the real robot: STAND, MOVE_FORWARD, SIT - travel 0.40 m, rotation 0.00 rad (budget 2 m, 12.6 rad), about 13.9 s
+    Run STAND, MOVE_FORWARD, SIT? [y/N]
+
+There is no shortcut (``--allow-unverified`` is refused there) and a run nobody can answer (stdin
+not a terminal) is refused before anything connects, with :data:`NOT_INTERACTIVE`. A plan that
+is only STOP, or was refused, is not asked about: it stops the robot, which is always allowed.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+from dataclasses import replace
+from typing import Any, Callable, TextIO
+
+from .commands import CommandConfig
+from .sanitize import Plan
+
+__all__ = ["Supervisor", "plan_summary", "NOT_INTERACTIVE", "NO_SHORTCUT", "SUPERVISED_KEY"]
+
+log = logging.getLogger("pupper_bt")
+
+NOT_INTERACTIVE = ("the real robot runs only with a person at the terminal to confirm each plan "
+                   "(stdin is not a terminal): run it interactively")
+NO_SHORTCUT = ("--allow-unverified is not accepted on the real robot: a person confirms every "
+               "plan there")
+#: The turn's ``extra`` key the answer is recorded under ("yes" / "no").
+SUPERVISED_KEY = "supervised"
+
+
+def plan_summary(names: list[str], config: CommandConfig) -> str:
+    """``STAND, MOVE_FORWARD - travel 0.40 m, rotation 0.00 rad (budget ...), about 3.0 s``."""
+    specs = [config.spec(name) for name in names]
+    travel_m = sum(abs(s.linear_x_mps) * s.duration_s for s in specs)
+    rotation_rad = sum(abs(s.angular_z_radps) * s.duration_s for s in specs)
+    duration_s = sum(s.duration_s for s in specs)
+    budget = [f"{value:g} {unit}" for value, unit in (
+        (getattr(config, "max_travel_m", None), "m"), (getattr(config, "max_rotation_rad", None), "rad"))
+        if value is not None]
+    return (f"{', '.join(names)} - travel {travel_m:.2f} m, rotation {rotation_rad:.2f} rad"
+            + (f" (budget {', '.join(budget)})" if budget else "") + f", about {duration_s:.1f} s")
+
+
+class Supervisor:
+    """Asks before each plan on the real robot. ``ask(turn) -> bool`` is the question itself
+    (default: :class:`~pupper_bt.confirm.TerminalConfirm`, y/N, default no); ``out`` gets the
+    summary line (default stderr)."""
+
+    def __init__(self, *, config: CommandConfig, ask: Callable[[Any], bool] | None = None,
+                 out: TextIO | None = None) -> None:
+        if ask is None:
+            from .confirm import TerminalConfirm
+
+            ask = TerminalConfirm()
+        self._config = config
+        self._ask = ask
+        self._out = out
+
+    def review(self, turn: Any) -> Any:
+        """The turn as it may run: unchanged (marked ``supervised: yes``) if the person said yes,
+        else a STOP saying it was not confirmed. Refusals and a bare STOP are not asked about."""
+        if turn.plan.refused or turn.plan.names == ["STOP"] or getattr(turn, "error_kind", None):
+            return turn
+        out = self._out if self._out is not None else sys.stderr
+        print(f"On the real robot: {plan_summary(turn.plan.names, self._config)}", file=out, flush=True)
+        if self._ask(turn):
+            return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "yes"})
+        log.info("plan %s not confirmed by the person supervising the robot", turn.plan.names)
+        return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "no"}, plan=Plan.stop(
+            f"not confirmed ({', '.join(turn.plan.names)}): on the real robot a person says yes "
+            "to every plan"))
+
+    @staticmethod
+    def confirmed(turn: Any) -> bool:
+        """For ``Pipeline(confirm=...)``: an unverified plan runs only if the person said yes here
+        (so they are asked once, not twice)."""
+        return turn.extra.get(SUPERVISED_KEY) == "yes"
