@@ -1,9 +1,14 @@
-"""The ROS 2 backend (``--backend ros2``): the lab's ``KarelPupper(mode="sim")``, and the real robot.
+"""The ROS 2 backend (``--backend ros2``): the lab's ``KarelPupper(mode="sim")``, the ROS 2 simulator.
 
 Each command becomes the lab's mapping (DESIGN 3.3): a motion is a Twist on ``/cmd_vel`` kept up for
 its ``duration_s`` and then zeroed; SIT/STAND/WAVE are Strings on ``/pupper/high_level_command``;
-STOP is zero velocity plus ``STOP``. The same code drives the simulator (``python -m pupper_bt.sim``)
-and a real Pupper that listens on those topics; ``namespace`` picks one of several robots.
+STOP is zero velocity plus ``STOP``. It drives the simulator (``python -m pupper_bt.sim``), or anything
+that speaks its topics; ``namespace`` picks one of several. A real Pupper v3 has none of these
+topics: it is ``--backend pupper-v3`` (:mod:`.pupper_v3`).
+
+SUCCESS means observed: a command is done only when the simulator's state report
+(``pupper/sim_state``) shows it arrived: its count went up (a high-level name the simulator does
+not know, or no report at all, is FAILURE with the reason, never SUCCESS).
 
 rclpy is imported in :meth:`connect`, never at import time, and behaviours never see it. Nothing
 here blocks a tick: publishing is immediate and the re-publishing runs in the bridge's node thread.
@@ -53,6 +58,7 @@ class Ros2Backend(BaseBackend):
         node_name: str = "pupper_bt_bridge",
     ) -> None:
         super().__init__(clock=clock, config=config)
+        self._baseline: dict | None = None  # the simulator's counts when the command started
         if subscriber_timeout_s <= 0:
             raise BackendError("subscriber_timeout_s must be positive")
         self.namespace = normalise_namespace(namespace)
@@ -118,13 +124,38 @@ class Ros2Backend(BaseBackend):
                     f"the simulator stopped reporting (no pupper/sim_state for {silence:.1f} s): "
                     f"is `python -m pupper_bt.sim` still running?",
                 )
-        return super().poll(command)
+        progress = super().poll(command)
+        if progress.state is ActionState.DONE and active is not None and active.spec.kind != "stop":
+            return self._observed(active.command, active.spec)
+        return progress
+
+    def _observed(self, command: Command, spec: CommandSpec) -> Progress:
+        """DONE once the simulator's report shows the command arrived, FAILED if it shows it was
+        refused or nothing reports; RUNNING while the next report is due (its timeout bounds it)."""
+        state = self._bridge.sim_state
+        if state is None:
+            return Progress(ActionState.FAILED, (
+                f"no simulator state on pupper/sim_state: nothing confirms {command} happened "
+                "(start `python -m pupper_bt.sim`; a real Pupper v3 is --backend pupper-v3)"))
+        before = self._baseline or {}
+        if spec.kind == "high_level":
+            if state.get("unknown_high_level", 0) > before.get("unknown_high_level", 0):
+                return Progress(ActionState.FAILED, (
+                    f"the simulator ignored {spec.high_level}: it knows only SIT, STAND, WAVE and STOP"))
+            name = spec.high_level or command.value
+            counts, earlier = state.get("high_level_counts") or {}, before.get("high_level_counts") or {}
+            arrived = counts.get(name, 0) > earlier.get(name, 0)
+        else:
+            arrived = state.get("velocity_commands", 0) > before.get("velocity_commands", 0)
+        return Progress(ActionState.DONE) if arrived else Progress(ActionState.RUNNING)
 
     def close(self) -> None:
         self._bridge.close()
 
     # -- hooks ------------------------------------------------------------------------------
     def _send_start(self, command: Command, spec: CommandSpec) -> None:
+        state = self._bridge.sim_state
+        self._baseline = dict(state) if state is not None else None
         if not self._bridge.is_open:
             raise BackendError(
                 "the ros2 backend is not connected: call connect() first (or use `with backend:`)"

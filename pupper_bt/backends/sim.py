@@ -12,9 +12,9 @@ from typing import Callable
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
 from ..kinematics import (
-    IGNORED_SITTING_MESSAGE, STALE_AFTER_S, WAVE_S, KinematicModel, Pose, Segment, motion_names,
+    HIGH_LEVEL_COMMANDS, IGNORED_SITTING_MESSAGE, STALE_AFTER_S, WAVE_S, KinematicModel, Pose, Segment, motion_names,
 )
-from .base import BaseBackend, Progress
+from .base import ActionState, BaseBackend, Progress
 
 __all__ = ["SimBackend"]
 
@@ -49,6 +49,7 @@ class SimBackend(BaseBackend):
         self._stale_after_s = stale_after_s
         self._echo = echo
         self._model: KinematicModel | None = None  # built on first use: constructors do nothing
+        self._ignored: str | None = None  # a high-level name the model refused: FAILURE, not SUCCESS
 
     @property
     def model(self) -> KinematicModel:
@@ -79,6 +80,8 @@ class SimBackend(BaseBackend):
     # -- contract ---------------------------------------------------------------------------
     def poll(self, command: Command) -> Progress:
         active = self._active
+        if self._ignored is not None and active is not None and active.command == command:
+            return Progress(ActionState.FAILED, self._ignored)
         if active is not None and active.command == command and not active.done:
             if active.spec.kind == "motion":
                 now = self._clock.now()
@@ -94,13 +97,17 @@ class SimBackend(BaseBackend):
 
     def _send_start(self, command: Command, spec: CommandSpec) -> None:
         now = self._clock.now()
+        self._ignored = None
         if spec.kind == "motion":
             self._velocity(spec, now)
             last = self.model.last_segment()
             if last is not None and last.kind == "ignored" and self._echo is not None:
                 self._echo(IGNORED_SITTING_MESSAGE.format(label=last.label))
         elif spec.high_level:
-            self.model.high_level(spec.high_level, now_s=now)
+            self._ignored = None
+            if not self.model.high_level(spec.high_level, now_s=now):
+                self._ignored = (f"the simulator has no {spec.high_level}: it knows only "
+                                 f"{', '.join(HIGH_LEVEL_COMMANDS)}")
             self._say(now)
 
     def _send_end(self, command: Command, spec: CommandSpec) -> None:
