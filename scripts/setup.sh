@@ -48,15 +48,20 @@ fi
 
 # Re-install only when pyproject.toml or the extras asked for change.
 stamp=".venv/.pupper_bt-setup-$(cat pyproject.toml scripts/setup.sh | sha1sum | cut -c1-12)-${extras//,/_}"
-if [ -f "$stamp" ]; then
-  exit 0
+if [ ! -f "$stamp" ]; then
+  say "installing pupper_bt[$extras] into .venv (first run takes a few minutes)"
+  .venv/bin/python -m pip install -q --upgrade pip >/dev/null
+  # llama-cpp-python builds from source; the native build segfaulted on this kind of CPU, so build
+  # for a generic x86-64 target (see DESIGN.md, section 4).
+  export CMAKE_ARGS="${CMAKE_ARGS:--DGGML_NATIVE=OFF -DGGML_AVX512=OFF -DGGML_AMX_INT8=OFF -DGGML_AMX_TILE=OFF}"
+  .venv/bin/python -m pip install -q -e ".[$extras]"
+  rm -f .venv/.pupper_bt-setup-*
+  touch "$stamp"
+  say "done"
 fi
-say "installing pupper_bt[$extras] into .venv (first run takes a few minutes)"
-.venv/bin/python -m pip install -q --upgrade pip >/dev/null
-# llama-cpp-python builds from source; the native build segfaulted on this kind of CPU, so build
-# for a generic x86-64 target (see DESIGN.md, section 4).
-export CMAKE_ARGS="${CMAKE_ARGS:--DGGML_NATIVE=OFF -DGGML_AVX512=OFF -DGGML_AMX_INT8=OFF -DGGML_AMX_TILE=OFF}"
-.venv/bin/python -m pip install -q -e ".[$extras]"
-rm -f .venv/.pupper_bt-setup-*
-touch "$stamp"
-say "done"
+
+# --- ROS 2 interface packages that are not on PyPI (controller_manager_msgs), built with colcon
+# into build/ros2_interfaces; skipped when the system's ROS 2 provides them. Has its own stamp.
+if [ "$level" = all ]; then
+  bash scripts/build_ros2_interfaces.sh .venv/bin/python
+fi
