@@ -24,6 +24,7 @@ from typing import Any
 from ..clock import Clock, MonotonicClock
 from ..errors import BackendError
 from ..robot_profile import RobotProfile
+from .interfaces import controller_manager_srv
 from .runtime import import_rclpy, init_context, reliable_qos, shutdown_context
 
 __all__ = ["RobotLink", "Pending", "Observation", "NOT_VISIBLE_MESSAGE", "ZERO_HOLD_S"]
@@ -39,8 +40,6 @@ NOT_VISIBLE_MESSAGE = (
     "run pupper_bt in a venv over the system ROS 2 Jazzy; from a laptop, set ROS_LOCALHOST_ONLY=0 "
     "in the robot's service files and use the robot's ROS_DOMAIN_ID (see README 'On the real robot')"
 )
-MSGS_HINT = ("controller_manager_msgs is not importable ({exc}): on the robot `source "
-             "/opt/ros/jazzy/setup.bash` first; elsewhere build it with `bash scripts/setup.sh all`")
 
 
 @dataclass(frozen=True)
@@ -127,10 +126,8 @@ class RobotLink:
         if self._node is not None:
             return
         import_rclpy()
-        try:
-            from controller_manager_msgs.srv import ListControllers, SwitchController
-        except ImportError as exc:
-            raise BackendError(MSGS_HINT.format(exc=exc)) from exc
+        srv = controller_manager_srv()  # the system's, or the project's colcon build
+        ListControllers, SwitchController = srv.ListControllers, srv.SwitchController
         from geometry_msgs.msg import Twist
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.node import Node
