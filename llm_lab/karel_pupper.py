@@ -4,8 +4,9 @@
     robot.stand(); robot.move_forward(); robot.turn_left(); robot.wave(); robot.sit(); robot.stop()
 
 mock prints "[MOCK PUPPER] ..."; sim drives the ROS 2 simulator (start `python -m pupper_bt.sim`
-first) through the ROS 2 bridge; real is the same bridge on the real robot's topics - only under
-instructor supervision, after the simulator works (see README.md). Each method runs one command to
+first) through the ROS 2 bridge; real drives a Pupper v3 through its own interface (walking
+controller, cmd_vel_mux, animations: the robots.pupper-v3 section of commands_config.json) - only
+under instructor supervision, after the simulator works (see README.md, "On the real robot"). Each method runs one command to
 completion, with its timeout and STOP fallback, using the speeds in commands_config.json. A
 command that file adds has its method too: LIE_DOWN -> robot.lie_down().
 """
