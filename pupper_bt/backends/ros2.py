@@ -106,8 +106,8 @@ class Ros2Backend(BaseBackend):
         if self._active is not None and not self._bridge.alive:
             return Progress(ActionState.FAILED, "the ROS 2 bridge stopped: restart the command")
         active = self._active
-        if active is not None and active.command == command and not active.done and (
-                active.spec.kind != "stop"):
+        # Also while a finished command waits for the simulator's report that confirms it.
+        if active is not None and active.command == command and active.spec.kind != "stop":
             # A robot that vanished mid-command has not done it: FAILURE, never SUCCESS. A clean
             # exit drops the subscriber at once; a killed simulator only falls silent (DDS keeps
             # its subscription until the lease expires, 20 s by default).
