@@ -73,6 +73,12 @@ class CmdVelMux:
     def topics(self) -> tuple[str, ...]:
         return tuple(self._inputs)
 
+    def inputs(self) -> dict[str, dict]:
+        """Each input's activity, for the emulator's state."""
+        return {t: {"active": s.active, "received": s.received,
+                    "last_activity_s": s.last_activity_s if s.received else None}
+                for t, s in self._inputs.items()}
+
     def on_input(self, *, topic: str, velocity: Velocity, now_s: float) -> str | None:
         """A Twist arrived on ``topic``; returns the robot's log line if the input became active."""
         source = self._inputs[topic]

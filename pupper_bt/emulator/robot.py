@@ -53,6 +53,7 @@ class EmulatedRobot:
         self._buttons: list[int] = []
         self._latest_walking = profile.joystick_controllers[0]
         self.last_cmd_vel: Velocity | None = None
+        self.last_cmd_vel_s: float | None = None
         self.counts = {"cmd_vel_received": 0, "switch_calls": 0, "list_calls": 0,
                        "emergency_stops": 0, "animations_started": 0, "animations_completed": 0,
                        "animations_unknown": 0, "events": 0}
@@ -113,6 +114,7 @@ class EmulatedRobot:
     def cmd_vel(self, *, velocity: Velocity, now_s: float) -> list[str]:
         self.counts["cmd_vel_received"] += 1
         self.last_cmd_vel = velocity
+        self.last_cmd_vel_s = now_s
         for walker in self.walkers.values():
             walker.on_twist(velocity)
         return []
@@ -241,7 +243,9 @@ class EmulatedRobot:
             "estop": walker.estop if walker is not None else False,
             "controllers": self.cm.states(),
             "active_source": self.mux.active_source if self.mux is not None else None,
+            "mux_inputs": self.mux.inputs() if self.mux is not None else None,
             "last_cmd_vel": self.last_cmd_vel.to_list() if self.last_cmd_vel else None,
+            "last_cmd_vel_s": self.last_cmd_vel_s,
             "animation": None if current is None else {
                 "name": current.name, "phase": self.player.phase(now_s),
                 "started_s": self.player.started_s,
