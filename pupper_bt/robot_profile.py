@@ -214,11 +214,8 @@ def check_motion(profile: RobotProfile, name: str, command: str, spec: Any
             ("angular_z_radps", band.min_angular_radps, band.max_angular_radps, "rad/s")):
         value = getattr(spec, field)
         if value != 0.0 and not low <= abs(value) <= high:
-            why = ("it does not respond to smaller speeds" if abs(value) < low
-                   else "its walking policy was trained up to the ceiling")
-            return field, value, (
-                f"|{abs(value)}| {unit} is outside the {name} robot's band [{low}, {high}] {unit} "
-                f"({why}): set robots.{name}.commands.{command}.{field}")
+            why = "too slow to move it" if abs(value) < low else "faster than it was trained for"
+            return field, value, f"|{abs(value)}| {unit} is outside {name}'s band [{low}, {high}] ({why})"
     return None
 
 

@@ -269,6 +269,8 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     if args.backend == "ros2":
         options["namespace"] = args.namespace
     backend = make_backend(args.backend, clock=clock, config=config, **options)
+    if real and not args.dry_run:
+        backend.connect()  # a robot that is not visible is said before anyone is asked anything
     robot = ctx["robot"] = KarelPupper(backend=backend, clock=clock, config=config)
     history = False if args.no_history else args.history
     # An unverified plan is shown and asked about when a person is at the terminal; otherwise it

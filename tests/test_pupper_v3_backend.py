@@ -194,7 +194,7 @@ def data():
 def test_speeds_outside_the_robots_band_are_refused_at_load(tmp_path, data, command, field, value):
     data["robots"]["pupper-v3"]["commands"][command][field] = value
     with pytest.raises(ConfigError, match=rf"robots\.pupper-v3\.commands\.{command}\.{field}: "
-                                          rf"\|{abs(value)}\| .* outside the pupper-v3 robot's band"):
+                                          rf"\|{abs(value)}\| .* outside pupper-v3's band"):
         load_config(write(tmp_path, data))
 
 
