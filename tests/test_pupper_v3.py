@@ -219,3 +219,26 @@ def test_the_labs_real_mode_drives_the_robot(emulator):
     assert code == 0, stderr + cli.stdout
     assert "Validated commands: STAND" in cli.stdout and "On the real robot: STAND" in stderr
     assert run.wait_state(lambda s: s["controllers"]["neural_controller"] == "active")
+
+
+def test_ctrl_c_mid_walk_sends_our_zero_before_the_mux_would(emulator):
+    run = emulator()
+    cli = Supervised("--text", "stand up and walk forward three times", env=run.env)
+    run.wait_state(walking_with_ours, timeout_s=90)
+    cli.popen.send_signal(signal.SIGINT)
+    # Our zero Twist arrives while our input still owns the mux: pupper_bt stopped the robot
+    # itself, it did not leave it to the mux's 0.5 s timeout.
+    stopped = run.wait_state(lambda s: s.get("held_command") == [0.0, 0.0, 0.0], timeout_s=10)
+    assert stopped["active_source"] == OURS
+    code, record, _ = cli.finish()
+    assert code == 130 and record["status"] == "PREEMPTED"
+
+
+def test_the_hard_stop_a_person_asks_for_is_the_robots_emergency_stop(emulator):
+    run = emulator()
+    assert run.switch(activate=["neural_controller"])["ok"]
+    run.wait_state(lambda s: s.get("legs") == "walking", timeout_s=30)
+    result = run_cli("--backend", "pupper-v3", "--emergency-stop", "--no-history", env=run.env)
+    assert result.returncode == 0, result.stderr
+    assert "emergency stop sent on /emergency_stop" in result.stderr
+    assert run.wait_state(lambda s: s.get("estop") is True, timeout_s=20)
