@@ -33,7 +33,7 @@ from .parsers import PARSERS, make_parser
 from .pipeline import Pipeline, Turn
 from .render import graphviz_available, render, unicode_tree
 from .signals import INTERRUPTED_EXIT_CODE, StopSignals
-from .supervise import NO_SHORTCUT, NOT_INTERACTIVE, Supervisor
+from .supervise import Supervisor, check_real_run, real_robot_only
 from .terminal import EscapingFormatter, error_line, printable
 
 __all__ = ["main", "build_arg_parser"]
@@ -248,10 +248,9 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
         check_history(args.history)  # before anything moves: no motion without its record
     _llm_timeout(args)  # a bad $PUPPER_LLM_TIMEOUT is a usage error, before any parser exists
     real = args.backend == "pupper-v3"
-    if real and args.allow_unverified:
-        raise InputError(NO_SHORTCUT)
-    if real and not args.dry_run and (not TerminalConfirm.available() or args.text == "-"):
-        raise InputError(NOT_INTERACTIVE)
+    if real:
+        check_real_run(allow_unverified=args.allow_unverified, interactive=args.dry_run or (
+            TerminalConfirm.available() and args.text != "-"))
     config = load_config(args.config)
     if real:
         config = config.for_robot("pupper-v3")
@@ -263,7 +262,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     simulated = args.backend in ("mock", "sim") and not args.realtime
     clock = FakeClock() if simulated else MonotonicClock()
     options: dict[str, Any] = {}
-    if args.backend in ("mock", "sim"):
+    if args.backend in ("mock", "sim", "pupper-v3"):
         # With --json, stdout belongs to the JSON object: the printout goes to stderr.
         options["echo"] = _echo_to(sys.stderr if args.json else sys.stdout)
     if args.backend == "ros2":
@@ -357,27 +356,6 @@ def _listen(args: argparse.Namespace, out: _Printer) -> int:
     return 0
 
 
-def _emergency_stop(args: argparse.Namespace) -> int:
-    """--emergency-stop: the hard stop a person asks for, on the real robot only."""
-    if args.backend != "pupper-v3":
-        print("error: --emergency-stop needs --backend pupper-v3 (the simulator has no e-stop: "
-              "use --text stop)", file=sys.stderr, flush=True)
-        return 2
-    try:
-        backend = make_backend("pupper-v3", clock=MonotonicClock(), config=load_config(args.config))
-        backend.connect()
-    except PupperError as exc:
-        print(f"error: {error_line(str(exc))}", file=sys.stderr, flush=True)
-        return 2
-    try:
-        backend.emergency_stop()
-    finally:
-        backend.close()
-    print(f"emergency stop sent on {backend.profile.topics.emergency_stop}: the robot stays damped "
-          "until a person re-activates it with the joystick", file=sys.stderr, flush=True)
-    return 0
-
-
 _EXIT = {"SUCCESS": 0, "DRY_RUN": 0, "FAILURE": 1, "REFUSED": 1, "PREEMPTED": 130}
 
 
@@ -429,15 +407,12 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
-    if args.backend == "pupper-v3" and (args.listen or args.audio_stream or args.push_to_talk
-                                        or args.wake_word):
-        print("error: listening is not available on the real robot yet: a person confirms every "
-              "plan there; use --record SECONDS or --text", file=sys.stderr, flush=True)
-        return 2
-    if args.listen or args.audio_stream or args.push_to_talk or args.wake_word:
+    listening = args.listen or args.audio_stream or args.push_to_talk or args.wake_word
+    if args.emergency_stop or (listening and args.backend == "pupper-v3"):
+        return real_robot_only(backend=args.backend, emergency_stop=args.emergency_stop,
+                               config_path=args.config)
+    if listening:
         return _listen(args, out)
-    if args.emergency_stop:
-        return _emergency_stop(args)
     ctx: dict[str, Any] = {"pipeline": None, "robot": None}
     error: str | None = None
     code = 2

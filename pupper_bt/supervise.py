@@ -18,9 +18,11 @@ from dataclasses import replace
 from typing import Any, Callable, TextIO
 
 from .commands import CommandConfig
+from .errors import InputError
 from .sanitize import Plan
 
-__all__ = ["Supervisor", "plan_summary", "NOT_INTERACTIVE", "NO_SHORTCUT", "SUPERVISED_KEY"]
+__all__ = ["Supervisor", "plan_summary", "check_real_run", "real_robot_only", "NOT_INTERACTIVE",
+           "NO_SHORTCUT", "NO_LISTENING", "SUPERVISED_KEY"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -28,6 +30,8 @@ NOT_INTERACTIVE = ("the real robot runs only with a person at the terminal to co
                    "(stdin is not a terminal): run it interactively")
 NO_SHORTCUT = ("--allow-unverified is not accepted on the real robot: a person confirms every "
                "plan there")
+NO_LISTENING = ("listening is not available on the real robot yet: a person confirms every plan "
+                "there; use --record SECONDS or --text")
 #: The turn's ``extra`` key the answer is recorded under ("yes" / "no").
 SUPERVISED_KEY = "supervised"
 
@@ -79,3 +83,41 @@ class Supervisor:
         """For ``Pipeline(confirm=...)``: an unverified plan runs only if the person said yes here
         (so they are asked once, not twice)."""
         return turn.extra.get(SUPERVISED_KEY) == "yes"
+
+
+def check_real_run(*, allow_unverified: bool, interactive: bool) -> None:
+    """InputError (one line) unless a person can supervise this run; before anything connects."""
+    if allow_unverified:
+        raise InputError(NO_SHORTCUT)
+    if not interactive:
+        raise InputError(NOT_INTERACTIVE)
+
+
+def real_robot_only(*, backend: str, emergency_stop: bool, config_path: Any = None) -> int:
+    """The CLI's ``--emergency-stop`` (the hard stop a person asks for: ``/emergency_stop`` on the
+    real robot, damped until a person re-activates it) and its refusal to listen on the robot.
+    Prints one line on stderr; returns the exit code."""
+    from .backends import make_backend
+    from .clock import MonotonicClock
+    from .commands import load_config
+    from .errors import PupperError
+    from .terminal import error_line
+
+    try:
+        if backend != "pupper-v3":
+            raise InputError("--emergency-stop needs --backend pupper-v3 (the simulators have no "
+                             "e-stop: use --text stop)")
+        if not emergency_stop:
+            raise InputError(NO_LISTENING)
+        robot = make_backend("pupper-v3", clock=MonotonicClock(), config=load_config(config_path))
+        robot.connect()
+        try:
+            robot.emergency_stop()
+        finally:
+            robot.close()
+    except PupperError as exc:
+        print(f"error: {error_line(str(exc))}", file=sys.stderr, flush=True)
+        return 2
+    print(f"emergency stop sent on {robot.profile.topics.emergency_stop}: the robot stays damped "
+          "until a person re-activates it with the joystick", file=sys.stderr, flush=True)
+    return 0

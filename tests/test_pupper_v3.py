@@ -199,6 +199,8 @@ def test_a_real_run_needs_a_person_and_has_no_shortcut():
         "(stdin is not a terminal): run it interactively"]
     result = run_cli("--backend", "pupper-v3", "--no-history", "--allow-unverified", "--text", "x")
     assert result.returncode == 2 and "--allow-unverified is not accepted on the real robot" in result.stderr
+    result = run_cli("--backend", "pupper-v3", "--no-history", "--listen")
+    assert result.returncode == 2 and "listening is not available on the real robot" in result.stderr
 
 
 def test_no_robot_in_sight_is_one_line_before_anything_is_asked():

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any, Callable, Protocol
 
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec, load_config
@@ -83,12 +83,15 @@ class PupperV3Backend(BaseBackend):
 
     ``config`` is made for the profile if it is not already (``config.for_robot("pupper-v3")``).
     ``link`` is the robot interface (default: a :class:`RobotLink` on ``clock``); tests pass a fake.
+    ``echo`` (default None) receives one line per thing the robot was seen to do (the ``observed``
+    list of :meth:`describe`): switches confirmed, animations started, failures.
     """
 
     name = PUPPER_V3
 
     def __init__(self, *, clock: Clock, config: CommandConfig | None = None, link: Link | None = None,
-                 connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S, **_ignored: Any) -> None:
+                 connect_timeout_s: float = DEFAULT_CONNECT_TIMEOUT_S,
+                 echo: Callable[[str], None] | None = None) -> None:
         config = (config if config is not None else load_config()).for_robot(PUPPER_V3)
         super().__init__(clock=clock, config=config)
         assert config.robot is not None
@@ -103,6 +106,7 @@ class PupperV3Backend(BaseBackend):
         self._restand = False      # an animation left walking off: the next motion stands first
         self._estopped = False     # an e-stop was seen: only a person (the joystick) re-activates
         self.record: list[str] = []  # what the robot said, in order, for the report
+        self._echo = echo
 
     @property
     def link(self) -> Link:
@@ -162,7 +166,7 @@ class PupperV3Backend(BaseBackend):
                 run.failed = f"the robot link failed: {exc}"
         if run.failed is not None:
             self._link.halt()
-            self.record.append(f"{command}: FAILURE: {run.failed}")
+            self._note(f"{command}: FAILURE: {run.failed}")
             return Progress(ActionState.FAILED, run.failed)
         if run.done:
             return Progress(ActionState.DONE, "; ".join(run.notes))
@@ -172,7 +176,7 @@ class PupperV3Backend(BaseBackend):
         run = self._run
         if run is not None and run.step in ("animation_wait", "animation_play"):
             # Pupper v3 has no way to interrupt an animation; say so rather than pretend.
-            self.record.append(f"{command}: pre-empted; the animation plays to its end (Pupper v3 "
+            self._note(f"{command}: pre-empted; the animation plays to its end (Pupper v3 "
                                "cannot interrupt one)")
         super().cancel(command)
 
@@ -261,6 +265,11 @@ class PupperV3Backend(BaseBackend):
         step = getattr(self, f"_step_{run.step}")
         step(run)
 
+    def _note(self, line: str) -> None:
+        self.record.append(line)
+        if self._echo is not None:
+            self._echo(f"[pupper-v3] {line}")
+
     def _send_stop(self) -> None:
         self._link.halt()
 
@@ -293,7 +302,7 @@ class PupperV3Backend(BaseBackend):
         self._to(run, "switch")
         run.pending = self._link.switch_controllers(
             activate=[self.profile.walking_controller], deactivate=active, strict=True)
-        self.record.append(f"switch_controller: activate {self.profile.walking_controller}"
+        self._note(f"switch_controller: activate {self.profile.walking_controller}"
                            + (f", deactivate {', '.join(active)}" if active else ""))
 
     def _step_switch(self, run: _Run) -> None:
@@ -316,7 +325,7 @@ class PupperV3Backend(BaseBackend):
             run.failed = (f"switch_controller answered ok but {self.profile.walking_controller} is "
                           f"{walking}")
             return
-        self.record.append(f"{self.profile.walking_controller} active (confirmed by list_controllers)")
+        self._note(f"{self.profile.walking_controller} active (confirmed by list_controllers)")
         self._restand = False
         self._to(run, "settle")
 
@@ -362,7 +371,7 @@ class PupperV3Backend(BaseBackend):
         self._link.halt()
         self._link.play_animation(name)
         self._restand = True
-        self.record.append(f"animation {name}")
+        self._note(f"animation {name}")
         self._list(run, "animation_wait")
         run.sent_at = run.listed_at = run.step_at
 
@@ -382,7 +391,7 @@ class PupperV3Backend(BaseBackend):
         if states is None:
             return
         if all(states.get(c) == "active" for c in self.profile.animation_controllers):
-            self.record.append(f"{', '.join(self.profile.animation_controllers)} active")
+            self._note(f"{', '.join(self.profile.animation_controllers)} active")
             run.step = "animation_play"  # keep step_at: the duration counts from the publish
 
     def _step_animation_play(self, run: _Run) -> None:
