@@ -32,9 +32,9 @@ def robot(*, config=None, layout=None, **link_options):
     return clock, backend, link
 
 
-def run(clock, backend, names, *, at=None):
+def run(clock, backend, names, *, at=None, config=None):
     """Run ``names`` as one plan; ``at(now)`` is called after every tick (to act on the robot)."""
-    root = build_tree(names, backend=backend, clock=clock, config=backend.config)
+    root = build_tree(names, backend=backend, clock=clock, config=config or backend.config)
     on_tick = (lambda _root: at(clock.now())) if at else None
     return Executive(backend=backend, clock=clock, rate_hz=20, on_tick=on_tick).run(root)
 
@@ -163,11 +163,19 @@ def test_stop_is_zero_velocity_and_done_only_when_something_listens():
     assert report.status == "FAILURE" and "nothing listens on /llm_cmd_vel" in report.reason
 
 
-def test_a_high_level_command_without_an_animation_is_never_success():
+def test_a_command_the_robot_cannot_do_is_never_success_whatever_tree_asked():
     clock, backend, link = robot()
-    backend.start("WAVE", load_config().spec("WAVE"))
+    backend.start("WAVE", load_config().spec("WAVE"))  # a tree built from the simulator's config
     progress = backend.poll("WAVE")
-    assert progress.state.value == "FAILED" and "no animation" in progress.message
+    assert progress.state.value == "FAILED" and "Pupper v3 has no wave" in progress.message
+
+
+def test_a_tree_from_the_simulators_config_still_walks_at_the_robots_speed():
+    clock, backend, link = robot()
+    sim = load_config()  # MOVE_FORWARD 0.2 m/s there: below the robot's floor
+    report = run(clock, backend, ["STAND", "MOVE_FORWARD"], config=sim)
+    assert report.status == "SUCCESS", report.reason
+    assert link.log[link.first("twist")][2:] == (0.4, 0.0)
 
 
 def test_wave_is_disabled_for_the_robot_with_its_reason():

@@ -34,6 +34,8 @@ from .base import ActionState, BaseBackend, Progress
 
 __all__ = ["PupperV3Backend", "Link", "DEFAULT_CONNECT_TIMEOUT_S"]
 
+STOP = Command.STOP
+
 log = logging.getLogger("pupper_bt")
 
 DEFAULT_CONNECT_TIMEOUT_S = 5.0
@@ -138,13 +140,21 @@ class PupperV3Backend(BaseBackend):
         command = Command(command)
         if not self._link.is_open:
             raise BackendError("the pupper-v3 backend is not connected: call connect() first")
-        spec = spec if spec is not None else self._config.spec(command)
         now = self._clock.now()
         self._events.append(command.spoken)
         self._active = None
-        run = self._run = _Run(command, spec, now, step="", step_at=now,
-                               estops_at_start=self._link.observe().estops)
-        if spec.kind == "stop":
+        # The robot runs its own profile's spec, whatever config built the tree: a tree made from
+        # the simulator's config must not walk it at 0.2 m/s (below its floor) or play a WAVE.
+        own = self._config.commands.get(command)
+        if own is not None and spec is not None and spec != own:
+            log.warning("pupper-v3: %s runs as the robot's profile has it (%s), not as given",
+                        command, own)
+        run = self._run = _Run(command, own or spec or self._config.spec(STOP), now, step="",
+                               step_at=now, estops_at_start=self._link.observe().estops)
+        spec = run.spec
+        if own is None:
+            run.failed = self._config.refusal(command.value)
+        elif spec.kind == "stop":
             self._link.halt()
             self._to(run, "stopped")
         elif spec.kind == "motion" or command is Command.STAND:
