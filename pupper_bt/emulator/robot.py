@@ -82,6 +82,7 @@ class EmulatedRobot:
                 self._walk_from = before
         if result.deactivated or result.activated:
             self._positions = before
+            self.velocity = ZERO  # deactivated (damped) or re-activated (init): not walking
         self.switches.append({"t": now_s, "caller": caller, "activate": list(activate),
                               "deactivate": list(deactivate),
                               "strictness": STRICTNESS_NAMES.get(strictness, str(strictness)),
@@ -123,6 +124,7 @@ class EmulatedRobot:
         self.counts["emergency_stops"] += 1
         latched = [w.name for w in self.walkers.values() if w.on_emergency_stop()]
         if latched:
+            self.velocity = ZERO
             return [f"[{name}] Emergency stop triggered" for name in latched]
         return ["[emulator] /emergency_stop received: no walking controller is active, so "
                 "nothing changes (an animation keeps playing)"]
