@@ -142,7 +142,8 @@ def test_strict_switch_refuses_the_whole_request_on_any_problem():
     robot = make()
     cm = robot.cm
     assert cm.switch(activate=["walk"], deactivate=[], strictness=STRICT).message == (
-        "Could not activate controller with name 'walk' because no controller with this name exists")
+        "Could not activate controller with name 'walk' because no controller with this name "
+        "exists")
     refused = cm.switch(activate=["neural_controller"], deactivate=["forward_kp_controller"],
                         strictness=STRICT)
     assert not refused.ok and "can not be deactivated since it is not active" in refused.message

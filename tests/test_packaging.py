@@ -60,6 +60,10 @@ def test_the_wheel_ships_trees_and_license(wheel, tmp_path):
     for name in TREES:
         assert f"pupper_bt/trees/{name}.json" in names and f"pupper_bt/trees/{name}.dot" in names
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in names)
+    # The emulator's robot facts and animation stand-ins (python -m pupper_bt.emulator).
+    assert "pupper_bt/emulator/pupper_v3.json" in names
+    assert ("pupper_bt/emulator/animations/stand_sit_stand_recording_2025-09-03_12-46-36_0.csv"
+            in names)
     # Installed from the wheel alone, far from the checkout, `--tree greeting` runs.
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target",

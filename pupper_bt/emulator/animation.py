@@ -120,7 +120,8 @@ class AnimationPlayer:
         first = animation.keyframes[0]
         if since < self.init_duration_s:
             alpha = since / self.init_duration_s
-            return tuple(a * (1.0 - alpha) + b * alpha for a, b in zip(self._start_positions, first))
+            return tuple(a * (1.0 - alpha) + b * alpha
+                         for a, b in zip(self._start_positions, first))
         exact = (since - self.init_duration_s) * self.frame_rate_hz
         index = min(int(exact), animation.frames - 1)
         following = animation.keyframes[min(index + 1, animation.frames - 1)]

@@ -101,7 +101,8 @@ class ControllerManager:
         return out
 
     # -- the service ------------------------------------------------------------------------
-    def switch(self, *, activate: list[str], deactivate: list[str], strictness: int) -> SwitchResult:
+    def switch(self, *, activate: list[str], deactivate: list[str],
+               strictness: int) -> SwitchResult:
         """SwitchController; on success the states have changed when this returns."""
         if strictness == 0:
             strictness = self._default

@@ -38,7 +38,8 @@ class EmulatedRobot:
             default_strictness=profile.default_strictness)
         self.walkers = {spec.name: NeuralController(
             name=spec.name, init_duration_s=spec.init_duration_s,
-            fade_in_duration_s=spec.fade_in_duration_s) for spec in profile.controllers if spec.walks}
+            fade_in_duration_s=spec.fade_in_duration_s)
+            for spec in profile.controllers if spec.walks}
         self.mux = (CmdVelMux(inputs=profile.mux_inputs, joystick_inputs=profile.joystick_inputs,
                               timeout_s=profile.mux_timeout_s, deadband=profile.mux_deadband,
                               now_s=now_s) if self.layout == "mux" else None)
@@ -87,8 +88,8 @@ class EmulatedRobot:
                               "deactivate": list(deactivate),
                               "strictness": STRICTNESS_NAMES.get(strictness, str(strictness)),
                               "ok": result.ok, "message": result.message})
-        events = [f"[controller_manager] switch_controller from {caller}: activate={list(activate)} "
-                  f"deactivate={list(deactivate)} "
+        events = [f"[controller_manager] switch_controller from {caller}: "
+                  f"activate={list(activate)} deactivate={list(deactivate)} "
                   f"strictness={STRICTNESS_NAMES.get(strictness, strictness)} -> ok={result.ok}"
                   + (f" message={result.message!r}" if result.message else "")]
         return result, events + self._phase_events(now_s)

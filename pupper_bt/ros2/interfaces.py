@@ -39,8 +39,8 @@ _LIBRARIES = (
     "rosidl_typesupport_introspection_cpp",
     "rosidl_generator_py",
 )
-_HINT = ("run `bash scripts/setup.sh all` (it builds them into build/ros2_interfaces), or use a venv "
-         "made with --system-site-packages over ROS 2 Jazzy")
+_HINT = ("run `bash scripts/setup.sh all` (it builds them into build/ros2_interfaces), or use a "
+         "venv made with --system-site-packages over ROS 2 Jazzy")
 
 
 def install_dir() -> Path:
