@@ -18,8 +18,8 @@ fail() {
   exit 1
 }
 
-# Already provided (a system Jazzy through --system-site-packages): nothing to build.
-if PYTHONPATH= "$python" -c "import controller_manager_msgs.srv" 2>/dev/null; then
+# Already provided (a sourced system Jazzy, or a venv over it): nothing to build.
+if "$python" -c "import controller_manager_msgs.srv" 2>/dev/null; then
   exit 0
 fi
 
