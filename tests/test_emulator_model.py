@@ -225,3 +225,13 @@ def test_a_config_robot_section_renames_topics_and_picks_the_layout(tmp_path):
     with pytest.raises(ConfigError, match="is not a cmd_vel_mux input"):
         load_profile(path)
     assert json.loads(PROFILE_PATH.read_text())["mux"]["timeout_s"] == 0.5
+
+
+def test_the_command_line_picks_the_layout_and_refuses_a_bad_animations_dir(tmp_path):
+    from pupper_bt.emulator.__main__ import build, parse_args
+
+    nodes = build(parse_args(["--no-mux", "--imu-rate", "260"]), echo=None)
+    assert nodes.robot.layout == "no-mux" and nodes.profile.imu_hz == 260.0
+    assert "layout=no-mux" in nodes.started_message
+    with pytest.raises(ConfigError, match="no animation CSV files in .*: check --animations"):
+        build(parse_args(["--animations", str(tmp_path)]), echo=None)
