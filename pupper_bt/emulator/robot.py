@@ -38,7 +38,8 @@ class EmulatedRobot:
             default_strictness=profile.default_strictness)
         self.walkers = {spec.name: NeuralController(
             name=spec.name, init_duration_s=spec.init_duration_s,
-            fade_in_duration_s=spec.fade_in_duration_s) for spec in profile.controllers if spec.walks}
+            fade_in_duration_s=spec.fade_in_duration_s)
+            for spec in profile.controllers if spec.walks}
         self.mux = (CmdVelMux(inputs=profile.mux_inputs, joystick_inputs=profile.joystick_inputs,
                               timeout_s=profile.mux_timeout_s, deadband=profile.mux_deadband,
                               now_s=now_s) if self.layout == "mux" else None)
@@ -82,12 +83,13 @@ class EmulatedRobot:
                 self._walk_from = before
         if result.deactivated or result.activated:
             self._positions = before
+            self.velocity = ZERO  # deactivated (damped) or re-activated (init): not walking
         self.switches.append({"t": now_s, "caller": caller, "activate": list(activate),
                               "deactivate": list(deactivate),
                               "strictness": STRICTNESS_NAMES.get(strictness, str(strictness)),
                               "ok": result.ok, "message": result.message})
-        events = [f"[controller_manager] switch_controller from {caller}: activate={list(activate)} "
-                  f"deactivate={list(deactivate)} "
+        events = [f"[controller_manager] switch_controller from {caller}: "
+                  f"activate={list(activate)} deactivate={list(deactivate)} "
                   f"strictness={STRICTNESS_NAMES.get(strictness, strictness)} -> ok={result.ok}"
                   + (f" message={result.message!r}" if result.message else "")]
         return result, events + self._phase_events(now_s)
@@ -123,6 +125,7 @@ class EmulatedRobot:
         self.counts["emergency_stops"] += 1
         latched = [w.name for w in self.walkers.values() if w.on_emergency_stop()]
         if latched:
+            self.velocity = ZERO
             return [f"[{name}] Emergency stop triggered" for name in latched]
         return ["[emulator] /emergency_stop received: no walking controller is active, so "
                 "nothing changes (an animation keeps playing)"]
