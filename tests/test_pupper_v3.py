@@ -201,6 +201,10 @@ def test_a_real_run_needs_a_person_and_has_no_shortcut():
     assert result.returncode == 2 and "--allow-unverified is not accepted on the real robot" in result.stderr
     result = run_cli("--backend", "pupper-v3", "--no-history", "--listen")
     assert result.returncode == 2 and "listening is not available on the real robot" in result.stderr
+    lab = subprocess.run([sys.executable, "run_sim_llm_pipeline.py", "--mode", "real", "--parser",
+                          "rules", "stand up"], cwd=LAB, capture_output=True, text=True, timeout=60,
+                         stdin=subprocess.DEVNULL, env=subprocess_env())
+    assert lab.returncode == 2 and "the real robot runs only with a person at the terminal" in lab.stderr
 
 
 def test_no_robot_in_sight_is_one_line_before_anything_is_asked():
