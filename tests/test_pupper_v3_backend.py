@@ -87,19 +87,12 @@ def test_an_emergency_stop_mid_walk_fails_the_plan_and_stand_cannot_undo_it():
     clock, backend, link = robot()
     pressed = []
 
-    def press(now):
-        if link.first_twist_at is not None and now - link.first_twist_at > 0.3 and not pressed:
+    def press(now):  # 0.3 s into the walk, someone presses the joystick's e-stop
+        walked = [e[1] for e in link.log if e[0] == "twist" and e[2]]
+        if walked and now - walked[0] > 0.3 and not pressed:
             pressed.append(now)
             link.press_estop()
 
-    link.first_twist_at = None
-    original = link.move
-
-    def move(**kw):
-        link.first_twist_at = link.first_twist_at or clock.now()
-        original(**kw)
-
-    link.move = move
     report = run(clock, backend, ["STAND", "MOVE_FORWARD", "MOVE_FORWARD"], at=press)
     assert pressed and report.status == "FAILURE"
     assert "emergency stop" in report.reason and report.failed.command == "MOVE_FORWARD"
