@@ -220,3 +220,15 @@ def test_the_no_mux_layout_says_it_is_not_kill_safe():
     assert backend.profile.motion_topic == "/cmd_vel"
     report = run(clock, backend, ["STAND", "MOVE_FORWARD"])
     assert report.status == "SUCCESS", report.reason
+
+
+def test_a_pre_empted_animation_is_recorded_as_playing_to_its_end():
+    clock, backend, link = robot()
+    backend.start("SIT")
+    for _ in range(10):
+        clock.advance(0.05)
+        assert backend.poll("SIT").state.value == "RUNNING"
+    backend.cancel("SIT")  # Ctrl+C during the trick: Pupper v3 has no way to interrupt one
+    assert "the animation plays to its end (Pupper v3 cannot interrupt one)" in backend.record[-1]
+    assert link.log[-1][0] == "twist" and link.log[-1][2:] == (0.0, 0.0)
+    assert backend.events[-1] == "stop"
