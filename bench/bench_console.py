@@ -38,7 +38,8 @@ from playwright.sync_api import sync_playwright  # noqa: E402
 
 from pupper_bt.backends.sim import SimBackend  # noqa: E402
 from pupper_bt.clock import MonotonicClock  # noqa: E402
-from pupper_bt.console import ConsoleRobot, ConsoleSession, LockedBackend  # noqa: E402
+from pupper_bt import KarelPupper  # noqa: E402
+from pupper_bt.console import ConsoleSession, LockedBackend  # noqa: E402
 from pupper_bt.console.__main__ import _bind  # noqa: E402
 from pupper_bt.console.app import ConsoleLimits, create_app  # noqa: E402
 from pupper_bt.parsers.rules import RuleParser  # noqa: E402
@@ -67,7 +68,7 @@ class TimedSim(SimBackend):
 
 def serve(clock: MonotonicClock) -> tuple[TimedSim, str, uvicorn.Server, threading.Thread]:
     sim = TimedSim(clock=clock)
-    robot = ConsoleRobot(backend=LockedBackend(sim), clock=clock)
+    robot = KarelPupper(backend=LockedBackend(sim), clock=clock)
     session = ConsoleSession(pipeline=Pipeline(parser=RuleParser(), robot=robot, history=False), clock=clock)
     limits = ConsoleLimits()
     sock = _bind("127.0.0.1", 0)

@@ -72,29 +72,59 @@ class KarelPupper:
         """Run ``commands`` (already validated) as one plan; the robot ends stopped on any failure."""
         return self.run_tree(self.build(commands))
 
-    def run_tree(self, root) -> ExecutionReport:
-        """Tick ``root`` to completion; connects to the robot on first use."""
+    #: Called with the root after every tick of a run, in the thread that runs it (a live
+    #: display, e.g. the web console's); keep it cheap. Set it on the instance.
+    on_tick: Callable[[object], None] | None = None
+    # A stop asked for during this run; re-asserted on every tick (see request_stop()).
+    _stop_pending = False
+
+    def connect(self) -> None:
+        """Reach the robot now (the ROS 2 backend waits for a subscriber); idempotent.
+
+        ``run_tree`` does it on first use; a front end calls it at start-up to fail early."""
         if not self._connected:
             self.backend.connect()
             self._connected = True
+
+    def run_tree(self, root) -> ExecutionReport:
+        """Tick ``root`` to completion; connects to the robot on first use."""
+        self.connect()
         self._first_event = len(self.backend.events)
         self.last_report = None
-        executive = self._executive = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz)
-        report = executive.run(root)
+        self._stop_pending = False
+        executive = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz,
+                              on_tick=self._ticked)
+        self._executive = executive
+        try:
+            report = executive.run(root)
+        finally:
+            self._executive = None
+            self._stop_pending = False
         self.last_report = report
         if not report.ok:
             log.warning("plan %s: %s", report.status, report.reason)
         return report
 
-    def request_stop(self) -> bool:
-        """Pre-empt the plan running in another thread (a spoken "stop"); True if one was running.
+    def _ticked(self, root) -> None:
+        executive = self._executive
+        if self._stop_pending and executive is not None:
+            # The executive forgets requests made before its loop began; this one must hold.
+            executive.request_stop()
+        on_tick = self.on_tick
+        if on_tick is not None:
+            on_tick(root)
 
-        Safe from any thread. A run that has not reached its first tick yet may miss it (the
-        executive clears old requests when it starts), so a caller that must be sure repeats it
-        until the run is over, as the listener does."""
+    def request_stop(self) -> bool:
+        """Pre-empt the plan running in another thread (a spoken "stop", the console's STOP);
+        True if one was running, False if no run was in progress (nothing is sent then).
+
+        Safe from any thread, returns at once: it wakes the tick loop, which cancels the running
+        command and stops the robot. A request that lands before the executive's first tick is
+        kept and applied right after it, so it is never lost."""
         executive = self._executive
         if executive is None:
             return False
+        self._stop_pending = True
         executive.request_stop()
         return True
 

@@ -20,9 +20,10 @@ from ..backends import BACKENDS, make_backend
 from ..clock import MonotonicClock
 from ..commands import load_config
 from ..errors import PupperError
+from ..karel import KarelPupper
 from ..parsers import PARSERS, make_parser
 from ..pipeline import Pipeline
-from .robot import ConsoleRobot, LockedBackend
+from .robot import LockedBackend
 from .session import ConsoleSession
 
 __all__ = ["main", "build_arg_parser", "needs_token"]
@@ -80,7 +81,7 @@ def build_session(args: argparse.Namespace) -> tuple[ConsoleSession, dict]:
     clock = MonotonicClock()
     options: dict[str, Any] = {"namespace": args.namespace} if args.backend == "ros2" else {"echo": None}
     backend = LockedBackend(make_backend(args.backend, clock=clock, config=config, **options))
-    robot = ConsoleRobot(backend=backend, clock=clock, config=config)
+    robot = KarelPupper(backend=backend, clock=clock, config=config)
     parser, note = _parser(args, config)
     transcriber = None
     if not args.no_voice:

@@ -1,57 +1,16 @@
-"""The robot side of the console: a KarelPupper whose runs another thread can pre-empt and watch,
-and a backend whose calls are serialised so the live view can read the pose while a plan runs."""
+"""The robot side of the console: a backend whose calls are serialised, so the live view can read
+the pose while a plan runs. The robot itself is a plain :class:`~pupper_bt.KarelPupper` (its
+``on_tick`` feeds the live view, its ``request_stop()`` works from the event loop)."""
 
 from __future__ import annotations
 
 import logging
 import threading
-from typing import Any, Callable
+from typing import Any
 
-from ..executive import Executive
-from ..karel import KarelPupper
-
-__all__ = ["ConsoleRobot", "LockedBackend"]
+__all__ = ["LockedBackend"]
 
 log = logging.getLogger("pupper_bt")
-
-
-class ConsoleRobot(KarelPupper):
-    """A KarelPupper whose runs can be pre-empted from another thread and watched tick by tick.
-
-    ``on_tick(root, now_s)`` runs in the worker thread after every tick; ``request_stop()`` wakes
-    the current executive at once. Same connect/run bookkeeping as :meth:`KarelPupper.run_tree`.
-    """
-
-    def __init__(self, *args: Any, on_tick: Callable[[Any], None] | None = None, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self.on_tick = on_tick
-        self._executive: Executive | None = None
-
-    def connect(self) -> None:
-        """Reach the robot now (the ROS 2 backend waits for a subscriber); idempotent."""
-        if not self._connected:
-            self.backend.connect()
-            self._connected = True
-
-    def run_tree(self, root):
-        self.connect()
-        self._first_event = len(self.backend.events)
-        self.last_report = None
-        self._executive = Executive(backend=self.backend, clock=self.clock, rate_hz=self._rate_hz,
-                                    on_tick=self.on_tick)
-        try:
-            report = self._executive.run(root)
-        finally:
-            self._executive = None
-        self.last_report = report
-        if not report.ok:
-            log.warning("plan %s: %s", report.status, report.reason)
-        return report
-
-    def request_stop(self) -> None:
-        executive = self._executive
-        if executive is not None:
-            executive.request_stop()
 
 
 class LockedBackend:

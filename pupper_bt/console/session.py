@@ -26,10 +26,10 @@ from ..behaviours import CommandAction
 from ..clock import Clock
 from ..errors import InputError, PupperError
 from ..history import append_record, default_history_path, fold_records
+from ..karel import KarelPupper
 from ..pipeline import Pipeline, Turn
 from ..render import dot_source, render
 from ..sanitize import sanitize_commands
-from .robot import ConsoleRobot
 
 __all__ = ["ConsoleSession", "ConsoleError", "PlanView", "node_ids"]
 
@@ -94,13 +94,13 @@ class ConsoleSession:
     """
 
     def __init__(self, *, pipeline: Pipeline, clock: Clock) -> None:
-        if not isinstance(pipeline.robot, ConsoleRobot):
-            raise TypeError("the console needs a ConsoleRobot (it must be able to pre-empt runs)")
+        if not isinstance(pipeline.robot, KarelPupper):
+            raise TypeError("the console needs a KarelPupper (it must be able to pre-empt runs)")
         self.pipeline = pipeline
         if pipeline.confirm is None:
             # An unverified plan runs only as the one the person pressed Run for (see confirm()).
             pipeline.confirm = self.confirm
-        self.robot: ConsoleRobot = pipeline.robot
+        self.robot: KarelPupper = pipeline.robot
         self.robot.on_tick = self._on_tick
         self.clock = clock
         self._lock = threading.Lock()

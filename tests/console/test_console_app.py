@@ -11,8 +11,8 @@ import pytest
 pytest.importorskip("fastapi", reason="pip install 'pupper_bt[console]'")
 from fastapi.testclient import TestClient  # noqa: E402
 
-from pupper_bt import FakeClock, MockBackend, RuleParser  # noqa: E402
-from pupper_bt.console import ConsoleError, ConsoleRobot, ConsoleSession, LockedBackend  # noqa: E402
+from pupper_bt import FakeClock, KarelPupper, MockBackend, RuleParser  # noqa: E402
+from pupper_bt.console import ConsoleError, ConsoleSession, LockedBackend  # noqa: E402
 from pupper_bt.console.__main__ import needs_token  # noqa: E402
 from pupper_bt.console.app import ConsoleLimits, create_app  # noqa: E402
 from pupper_bt.pipeline import Pipeline, Turn  # noqa: E402
@@ -26,7 +26,7 @@ def session(tmp_path):
     (tmp_path / "history.jsonl").write_text(json.dumps({"text": "an older session", "status": "SUCCESS",
                                                         "commands": ["SIT"]}) + "\n")
     backend = LockedBackend(MockBackend(clock=clock, echo=None))
-    robot = ConsoleRobot(backend=backend, clock=clock)
+    robot = KarelPupper(backend=backend, clock=clock)
     pipeline = Pipeline(parser=RuleParser(), robot=robot, history=tmp_path / "history.jsonl")
     session = ConsoleSession(pipeline=pipeline, clock=clock)
     session.open()
