@@ -26,7 +26,7 @@ from ..pipeline import Pipeline
 from .robot import LockedBackend
 from .session import ConsoleSession
 
-__all__ = ["main", "build_arg_parser", "needs_token"]
+__all__ = ["main", "build_arg_parser", "needs_token", "server_config"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -110,6 +110,24 @@ def _bind(host: str, port: int) -> socket.socket:
     return sock
 
 
+def server_config(app: Any, *, limits: Any, verbose: bool = False) -> Any:
+    """uvicorn's configuration for the console's ``app`` (the CLI's, and the benchmark's).
+
+    ``limit_concurrency`` bounds the sockets uvicorn holds (idle keep-alives too), beyond the
+    per-client and total caps the app enforces on what reaches it; the token is redacted from
+    uvicorn's request lines, which carry the query string (``-v`` turns its access log on)."""
+    import uvicorn
+
+    from .access import RedactTokens
+
+    config = uvicorn.Config(app, log_level="info" if verbose else "warning",
+                            ws_max_size=limits.max_ws_message_bytes, lifespan="on",
+                            limit_concurrency=2 * limits.max_connections)
+    for name in ("uvicorn.access", "uvicorn.error"):   # configured by Config() just now
+        logging.getLogger(name).addFilter(RedactTokens())
+    return config
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_arg_parser().parse_args(argv)
     logging.basicConfig(
@@ -140,9 +158,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     limits = ConsoleLimits()
     app = create_app(session, token=token, limits=limits, info=info)
-    config = uvicorn.Config(app, log_level="warning" if args.verbose == 0 else "info",
-                            ws_max_size=limits.max_ws_message_bytes, lifespan="on")
-    server = uvicorn.Server(config)
+    server = uvicorn.Server(server_config(app, limits=limits, verbose=args.verbose > 0))
     port = sock.getsockname()[1]
     shown = f"[{args.host}]" if ":" in args.host else args.host
     if shown in ("0.0.0.0", "[::]"):

@@ -1,11 +1,10 @@
 """The console's web app (FastAPI): one page, a JSON API and a WebSocket for the live view.
 
-Who may do what:
+Who may do what (who may connect at all, and how much they may send, is :mod:`.access`):
 
-* every request needs the session token when the console listens beyond 127.0.0.1 (``?token=``
-  in the URL, or the ``X-Console-Token`` header the page adds); without it, 403;
-* the first page to open the WebSocket controls the robot; the others watch (they see everything
-  and may press STOP, which is always allowed, but cannot plan, run or replay);
+* nobody controls the robot until a page asks (Take control); the others watch (they see
+  everything and may press STOP, which is always allowed, but cannot plan, run or replay). When
+  the controlling page leaves or releases control, nobody has it until another page asks;
 * the controlling page sends a heartbeat every 100 ms; if it closes, or falls silent for
   ``deadman_s``, during a run, the plan is pre-empted (dead-man stop).
 """
@@ -17,134 +16,27 @@ import itertools
 import json
 import logging
 import secrets
-from http.cookies import SimpleCookie
 from dataclasses import dataclass
 from importlib import resources
 from typing import Any
-from urllib.parse import parse_qs, urlsplit
 
 from fastapi import FastAPI, Request, WebSocket, WebSocketDisconnect
 from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
-from starlette.types import ASGIApp, Receive, Scope, Send
 
 from ..errors import PupperError
+from .access import TOKEN_HEADER, Access, ConsoleLimits
 from .session import ConsoleError, ConsoleSession
 
 __all__ = ["create_app", "ConsoleLimits", "TOKEN_HEADER", "CLIENT_HEADER"]
 
 log = logging.getLogger("pupper_bt")
 
-TOKEN_HEADER = "x-console-token"
 CLIENT_HEADER = "x-console-client"
-TOKEN_COOKIE = "pupper_console_token"
-
-
-@dataclass(frozen=True)
-class ConsoleLimits:
-    """Sizes and rates of the page's traffic (the defaults are what the CLI uses)."""
-
-    max_body_bytes: int = 16 * 1024          # JSON requests: one short command
-    max_audio_bytes: int = 4 * 1024 * 1024   # a 30 s WAV at 16 kHz is under 1 MB; webm/opus far less
-    max_ws_message_bytes: int = 4096
-    frame_hz: float = 20.0
-    deadman_s: float = 0.4                   # + one frame period < the 0.5 s the page promises
 
 
 def _error(status: int, message: str) -> JSONResponse:
     return JSONResponse({"error": message}, status_code=status)
-
-
-class _Guard:
-    """ASGI middleware: the token on every request and WebSocket, and the body size limits,
-    before any route runs (so an oversized upload is refused before it is read)."""
-
-    def __init__(self, app: ASGIApp, *, token: str | None, limits: ConsoleLimits) -> None:
-        self.app = app
-        self.token = token
-        self.limits = limits
-
-    def _token_ok(self, scope: Scope) -> bool:
-        if self.token is None:
-            return True
-
-        query = parse_qs(scope.get("query_string", b"").decode("latin-1"))
-        given = [(query.get("token") or [""])[0]]
-        for key, value in scope.get("headers", []):
-            if key == TOKEN_HEADER.encode():
-                given.append(value.decode("latin-1"))
-            elif key == b"cookie":
-                cookie = SimpleCookie()
-                try:
-                    cookie.load(value.decode("latin-1"))
-                except Exception:  # a malformed cookie is no token, not a crash
-                    continue
-                if TOKEN_COOKIE in cookie:
-                    given.append(cookie[TOKEN_COOKIE].value)
-        expected = self.token.encode()
-        return any(secrets.compare_digest(g.encode(), expected) for g in given if g)
-
-    def _foreign(self, scope: Scope) -> str | None:
-        """Why this request comes from somewhere it should not, or None.
-
-        Another web site open in the same browser may send requests to 127.0.0.1 (and open
-        WebSockets, which browsers let cross origins): the page's Origin must be this console.
-        Without a token, the Host must be a loopback name too (a DNS-rebinding site uses its own)."""
-        headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope.get("headers", [])}
-        host = headers.get("host", "")
-        origin = headers.get("origin")
-        if origin is not None and origin != "null" and urlsplit(origin).netloc != host:
-            return f"requests from {origin} are not allowed: open the console's own page"
-        if self.token is None:
-            name = urlsplit(f"//{host}").hostname or ""
-            if name not in ("127.0.0.1", "localhost", "::1"):
-                return f"this console answers only to 127.0.0.1, not to {host!r}: open http://127.0.0.1:PORT/"
-        return None
-
-    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
-        if scope["type"] not in ("http", "websocket"):
-            return await self.app(scope, receive, send)
-        foreign = self._foreign(scope)
-        if foreign is not None:
-            if scope["type"] == "websocket":
-                await send({"type": "websocket.close", "code": 4403})
-                return
-            return await _error(403, foreign)(scope, receive, send)
-        if not self._token_ok(scope):
-            if scope["type"] == "websocket":
-                await send({"type": "websocket.close", "code": 4403})
-                return
-            response = _error(403, "this console needs its token: open the URL it printed at start "
-                                   "(ending in ?token=...)")
-            return await response(scope, receive, send)
-        if scope["type"] == "http" and scope["method"] in ("POST", "PUT", "PATCH"):
-            limit = (self.limits.max_audio_bytes if scope["path"] == "/api/audio"
-                     else self.limits.max_body_bytes)
-            length = dict(scope.get("headers", [])).get(b"content-length")
-            if length is None:
-                return await _error(411, "send a Content-Length header (no chunked uploads)")(
-                    scope, receive, send)
-            try:
-                size = int(length)
-            except ValueError:
-                size = limit + 1
-            if size > limit:
-                what = "audio clip" if scope["path"] == "/api/audio" else "request"
-                return await _error(413, f"{what} of {size} bytes is over the limit of {limit} "
-                                         f"bytes: {'record a shorter command' if what == 'audio clip' else 'send one short command'}")(
-                    scope, receive, send)
-        if self.token is not None and scope["type"] == "http":
-            # The page's own assets and its WebSocket carry the token as a cookie from now on.
-            cookie = f"{TOKEN_COOKIE}={self.token}; Path=/; HttpOnly; SameSite=Strict".encode()
-
-            async def send_with_cookie(message) -> None:
-                if message["type"] == "http.response.start":
-                    message = {**message, "headers": [*message.get("headers", []),
-                                                      (b"set-cookie", cookie)]}
-                await send(message)
-
-            return await self.app(scope, receive, send_with_cookie)
-        await self.app(scope, receive, send)
 
 
 @dataclass
@@ -163,11 +55,21 @@ class _Room:
         self._ids = itertools.count(1)
 
     def join(self, ws: WebSocket, now_s: float) -> _Client:
+        """A new page: it watches (control is taken, never given: see :meth:`take`)."""
         client = _Client(f"c{next(self._ids)}-{secrets.token_hex(4)}", ws, now_s)
         self.clients[client.id] = client
-        if self.controller is None:
-            self.controller = client.id
         return client
+
+    def take(self, client: _Client) -> bool:
+        """``client`` asked for control: it gets it if nobody has it. True if it controls now."""
+        if self.controller is None and client.id in self.clients:
+            self.controller = client.id
+            log.info("console: page %s took control", client.id)
+        return self.controller == client.id
+
+    def leave_control(self) -> None:
+        log.info("console: page %s released control", self.controller)
+        self.controller = None
 
     def leave(self, client: _Client) -> bool:
         """Forget ``client``; True if it was the controller."""
@@ -208,7 +110,7 @@ def create_app(
     static = resources.files("pupper_bt.console") / "static"
     room = _Room()
     clock = session.clock
-    latest: dict[str, Any] = {"frame": None}
+    latest: dict[str, Any] = {"texts": None}
     info = dict(info or {})
     info["voice"] = session.pipeline.transcriber is not None
 
@@ -224,31 +126,54 @@ def create_app(
                 "run": session.snapshot(), "running": session.running,
                 "controller": room.controller is not None, "pages": len(room.clients)}
 
+    async def deadman(late_s: float) -> None:
+        """Stop a run whose controlling page is gone or silent.
+
+        Silence is measured where the beats are read, so it counts only time this loop could
+        read them: a tick that woke ``late_s`` behind its deadline (the loop was busy with other
+        sockets) allows that much more, and before deciding the loop reads what is already
+        waiting. A busy server then never stops the robot for a page that kept beating."""
+        if not session.running:
+            return
+        controller = room.clients.get(room.controller or "")
+        if controller is None:
+            session.request_stop("dead-man stop: no page controls the robot")
+            return
+        if clock.now() - controller.last_seen_s <= limits.deadman_s + late_s:
+            return
+        for _ in range(3):   # the socket's waiting beats: read by the loop, then by its task
+            await asyncio.sleep(0)
+        if session.running and room.controller == controller.id and \
+                clock.now() - controller.last_seen_s > limits.deadman_s + late_s:
+            log.info("console: page %s silent for %.2f s", controller.id,
+                     clock.now() - controller.last_seen_s)
+            session.request_stop("dead-man stop: the controlling page stopped answering")
+
     async def ticker() -> None:
         """One loop for frames and the dead-man check, at ``frame_hz`` on absolute deadlines
-        (the event loop's own monotonic clock), so the rate does not drift with the work done."""
+        (the event loop's own monotonic clock), so the rate does not drift with the work done.
+        Each frame is encoded once (twice: for the controller and for watchers), not per page."""
         period = 1.0 / limits.frame_hz
         loop = asyncio.get_running_loop()
         next_s = loop.time()
         for seq in itertools.count():
+            late_s = max(0.0, loop.time() - next_s)
             try:
-                latest["frame"] = frame(seq)
+                data = frame(seq)
+                latest["texts"] = {mine: json.dumps({**data, "you_control": mine})
+                                   for mine in (True, False)}
                 woken, latest["event"] = latest["event"], asyncio.Event()
                 woken.set()
-                if session.running:
-                    controller = room.clients.get(room.controller or "")
-                    if controller is None:
-                        session.request_stop("dead-man stop: no page controls the robot")
-                    elif clock.now() - controller.last_seen_s > limits.deadman_s:
-                        session.request_stop("dead-man stop: the controlling page stopped answering")
+                await deadman(late_s)
             except Exception:  # this loop is the dead-man watchdog: it must outlive any bug
                 log.exception("console: live-view tick failed")
-            next_s += period
+            next_s = max(next_s + period, loop.time() - period)  # after a stall: no burst of catch-up
             await asyncio.sleep(max(0.0, next_s - loop.time()))
 
     async def lifespan(app):
         session.open()
         latest["event"] = asyncio.Event()
+        latest["texts"] = None
         task = asyncio.create_task(ticker())
         try:
             yield
@@ -271,11 +196,11 @@ def create_app(
     def require_controller(request: Request) -> None:
         client = request.headers.get(CLIENT_HEADER)
         if room.controller is None:
-            raise ConsoleError("no page controls the robot: open the console page (the first page "
-                               "open takes control), or press Take control", status_code=409)
+            raise ConsoleError("no page controls the robot: press Take control", status_code=409)
         if client != room.controller:
             raise ConsoleError("another page controls the robot: this one can only watch "
-                               "(close the other page, then press Take control)", status_code=409)
+                               "(release control there, or close it, then press Take control)",
+                               status_code=409)
 
     @app.get("/", response_class=HTMLResponse)
     async def index():
@@ -350,7 +275,7 @@ def create_app(
         async def sender() -> None:
             while True:
                 await latest["event"].wait()   # woken by the ticker for every new frame
-                await ws.send_json({**latest["frame"], "you_control": room.controller == client.id})
+                await ws.send_text(latest["texts"][room.controller == client.id])
 
         sending = asyncio.create_task(sender())
         try:
@@ -365,8 +290,12 @@ def create_app(
                     continue
                 if kind == "stop":
                     session.request_stop("STOP pressed")
-                elif kind == "take" and room.controller is None:
-                    room.controller = client.id
+                elif kind == "take":
+                    room.take(client)
+                elif kind == "release" and room.controller == client.id:
+                    room.leave_control()
+                    if session.running:
+                        session.request_stop("control released during the run")
         except WebSocketDisconnect:
             pass
         except (KeyError, RuntimeError):  # a binary frame, or a socket torn down under us
@@ -376,4 +305,4 @@ def create_app(
             if room.leave(client) and session.running:
                 session.request_stop("dead-man stop: the controlling page disconnected")
 
-    return _Guard(app, token=token, limits=limits)
+    return Access(app, token=token, limits=limits)

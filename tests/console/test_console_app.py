@@ -65,11 +65,55 @@ def test_oversized_or_wrong_uploads_get_one_clear_line(session):
         assert clip.status_code == 413 and "record a shorter command" in clip.json()["error"]
 
 
-def test_the_first_page_controls_the_others_watch(session):
+WS = LOCAL.replace("http", "ws") + "/ws"
+
+
+def _frame(ws) -> dict:
+    while True:
+        message = ws.receive_json()
+        if message["type"] == "frame":
+            return message
+
+
+def _until(ws, predicate) -> dict:
+    for _ in range(200):
+        frame = _frame(ws)
+        if predicate(frame):
+            return frame
+    raise AssertionError("the live view never showed it")
+
+
+def test_nobody_is_given_control_a_page_takes_it(session):
     with TestClient(create_app(session), base_url=LOCAL) as client:
-        with client.websocket_connect(LOCAL.replace("http", "ws") + "/ws") as first, client.websocket_connect(LOCAL.replace("http", "ws") + "/ws") as second:
+        with client.websocket_connect(WS) as first, client.websocket_connect(WS) as second:
             hello_1, hello_2 = first.receive_json(), second.receive_json()
-            assert hello_1["controller"] is True and hello_2["controller"] is False
+            assert hello_1["controller"] is False and hello_2["controller"] is False
+            assert _frame(first)["controller"] is False          # the first page only watches
+            nobody = client.post("/api/plan", json={"text": "sit"},
+                                 headers={"X-Console-Client": hello_1["client"]})
+            assert nobody.status_code == 409 and "press Take control" in nobody.json()["error"]
+            first.send_text('{"type": "take"}')
+            assert _until(first, lambda f: f["you_control"])["controller"] is True
+            second.send_text('{"type": "take"}')                # taken already: refused
+            assert _until(second, lambda f: f["controller"])["you_control"] is False
+            with client.websocket_connect(WS) as third:         # the controller leaves ...
+                third.receive_json()
+                first.close()
+                frame = _until(third, lambda f: not f["controller"])
+                assert frame["you_control"] is False            # ... nobody is given control
+                assert _frame(second)["you_control"] is False
+                third.send_text('{"type": "take"}')
+                assert _until(third, lambda f: f["you_control"])["controller"] is True
+                third.send_text('{"type": "release"}')
+                assert _until(third, lambda f: not f["controller"])["you_control"] is False
+
+
+def test_the_controlling_page_plans_and_runs_the_others_watch(session):
+    with TestClient(create_app(session), base_url=LOCAL) as client:
+        with client.websocket_connect(WS) as first, client.websocket_connect(WS) as second:
+            hello_1, hello_2 = first.receive_json(), second.receive_json()
+            first.send_text('{"type": "take"}')
+            _until(first, lambda f: f["you_control"])
             watcher = client.post("/api/plan", json={"text": "sit"},
                                   headers={"X-Console-Client": hello_2["client"]})
             assert watcher.status_code == 409 and "only watch" in watcher.json()["error"]
@@ -147,5 +191,8 @@ def test_other_web_sites_and_other_host_names_are_refused(session):
         with pytest.raises(Exception):
             with client.websocket_connect(LOCAL.replace("http", "ws") + "/ws", headers={"Origin": "http://evil.example"}) as ws:
                 ws.receive_json()
+        for origin in ("null", "https://127.0.0.1:8080", "http://127.0.0.1:8081"):
+            refused = client.post("/api/stop", json={}, headers={"Origin": origin})
+            assert refused.status_code == 403 and "not allowed" in refused.json()["error"], origin
         same = client.post("/api/stop", json={}, headers={"Origin": "http://127.0.0.1:8080"})
         assert same.status_code == 200

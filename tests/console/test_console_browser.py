@@ -28,10 +28,17 @@ def page(browser, console_server):
     context = browser.new_context(viewport={"width": 1280, "height": 900})
     page = context.new_page()
     page.goto(console_server.url)
-    page.wait_for_selector("#role.ok", timeout=WAIT_MS)  # this page controls the robot
+    take_control(page)
     yield page
     context.close()
     _wait_for_no_controller(console_server)
+
+
+def take_control(page) -> None:
+    """Press Take control (nobody is given control: a page asks for it) and wait until it has it."""
+    page.wait_for_selector("#take:not([hidden])", timeout=WAIT_MS)
+    page.click("#take")
+    page.wait_for_selector("#role.ok", timeout=WAIT_MS)
 
 
 def _state(server: ConsoleServer) -> dict:
@@ -155,7 +162,7 @@ def test_closing_the_controlling_page_is_a_dead_man_stop(browser, console_server
     context = browser.new_context()
     controller = context.new_page()
     controller.goto(console_server.url)
-    controller.wait_for_selector("#role.ok", timeout=WAIT_MS)
+    take_control(controller)
     watcher = context.new_page()
     watcher.goto(console_server.url)
     watcher.wait_for_function("document.querySelector('#role').textContent === 'watching'",
@@ -173,10 +180,19 @@ def test_closing_the_controlling_page_is_a_dead_man_stop(browser, console_server
         record = console_server.records()[-1]
         assert record["status"] == "PREEMPTED" and record["events"][-1] == "stop"
         assert record["console"]["stopped_by"].startswith("dead-man stop")
-        # Nobody controls now; the watcher may take over.
+        # Nobody controls now, and nobody is given control: the watcher, and a page opened now,
+        # watch until one of them asks.
         watcher.wait_for_selector("#take:not([hidden])", timeout=WAIT_MS)
+        newcomer = context.new_page()
+        newcomer.goto(console_server.url)
+        newcomer.wait_for_selector("#take:not([hidden])", timeout=WAIT_MS)
+        watcher.wait_for_timeout(300)
+        assert watcher.inner_text("#role") == "watching" and newcomer.inner_text("#role") == "watching"
+        assert not _state(console_server)["controller"]
         watcher.click("#take")
         watcher.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        newcomer.wait_for_selector("#take", state="hidden", timeout=WAIT_MS)   # taken: it cannot take it
+        assert newcomer.inner_text("#role") == "watching" and newcomer.is_disabled("#plan")
     finally:
         context.close()
         _wait_for_no_controller(console_server)
@@ -187,7 +203,7 @@ def test_spoken_command_through_the_fake_microphone(microphone_browser, console_
     page = context.new_page()
     try:
         page.goto(console_server.url)
-        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        take_control(page)
         page.locator("body").press("Escape")      # focus the page, not the text box; STOP is harmless
         page.keyboard.down("Space")
         page.wait_for_selector("#talk.recording", timeout=WAIT_MS)
@@ -224,7 +240,7 @@ def test_a_non_local_bind_needs_the_printed_token(browser, tmp_path):
             urllib.request.urlopen(server.base + "api/history", timeout=5)
         assert refused.value.code == 403
         assert page.goto(server.url).status == 200
-        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        take_control(page)
         _plan(page, "sit")
         assert page.inner_text("#commands") == "SIT"
         context.close()
@@ -237,7 +253,7 @@ def test_a_controlling_page_that_goes_offline_is_a_dead_man_stop(browser, consol
     page = context.new_page()
     try:
         page.goto(console_server.url)
-        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        take_control(page)
         _plan(page, "move forward and move forward and move forward and move forward")
         page.click("#run")
         page.wait_for_function("document.querySelector('#current').textContent === 'MOVE_FORWARD'",
@@ -275,7 +291,7 @@ def test_the_live_view_follows_the_ros2_simulator(browser, tmp_path):
         context = browser.new_context()
         page = context.new_page()
         page.goto(server.url)
-        page.wait_for_selector("#role.ok", timeout=WAIT_MS)
+        take_control(page)
         page.wait_for_function("/STAND$/.test(document.querySelector('#pose').textContent)",
                                timeout=WAIT_MS)   # the simulator's own report, over DDS
         _plan(page, "walk forward and sit")

@@ -2,16 +2,20 @@
 "use strict";
 (function () {
   const $ = (id) => document.getElementById(id);
-  const token = new URLSearchParams(location.search).get("token") || "";
+  // The response that served this page set the token's cookie, which every request and the
+  // WebSocket carry from now on: the token leaves the address bar (and so the history, bookmarks
+  // and screenshots), and is never put in another URL.
+  if (new URLSearchParams(location.search).has("token")) {
+    history.replaceState(null, "", location.pathname + location.hash);
+  }
   const state = { client: null, control: false, plan: null, ws: null, recorder: null,
                   trail: [], trailLength: 0, lastRunStatus: null, lastRunId: null };
   const stats = { frames: 0, fps: 0, stopSentAt: null, runPressedAt: null, firstMotionAt: null,
-                  lastPose: null };
+                  lastPose: null, scaleBar: null, treeZoom: 1 };
   window.consoleStats = stats;  // read by the tests and bench/bench_console.py
 
   function headers(extra) {
     const h = Object.assign({}, extra || {});
-    if (token) h["X-Console-Token"] = token;
     if (state.client) h["X-Console-Client"] = state.client;
     return h;
   }
@@ -35,8 +39,7 @@
 
   // ---- the WebSocket: live frames in, heartbeat and STOP out ---------------------------------
   function connect() {
-    const url = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws` +
-                (token ? `?token=${encodeURIComponent(token)}` : "");
+    const url = `${location.protocol === "https:" ? "wss" : "ws"}://${location.host}/ws`;
     const ws = new WebSocket(url);
     state.ws = ws;
     let beat = null;
@@ -60,7 +63,8 @@
       clearInterval(beat);
       state.ws = null; state.control = false;
       $("connection").textContent = "disconnected"; $("connection").className = "badge bad";
-      if (event.code === 4403 || event.code === 1006 && !state.client) {
+      if (event.code === 1013) say(event.reason || "too many pages are open on this console: close some", true);
+      else if (event.code === 4403 || event.code === 1006 && !state.client) {
         say("this console needs its token: open the URL it printed at start (ending in ?token=...)", true);
       }
       setTimeout(connect, 1000);
@@ -72,6 +76,7 @@
     $("role").textContent = control ? "you control the robot" : "watching";
     $("role").className = "badge " + (control ? "ok" : "");
     $("take").hidden = control || anyController;
+    $("release").hidden = !control;
     for (const id of ["plan", "text", "talk"]) $(id).disabled = !control || (id === "talk" && $("talk").dataset.novoice);
     updateRunButton();
   }
@@ -86,7 +91,7 @@
       frameCount = 0; frameWindowStart = now;
     }
     if (f.you_control !== state.control || $("role").textContent === "") setRole(f.you_control, f.controller);
-    else $("take").hidden = f.you_control || f.controller;
+    else { $("take").hidden = f.you_control || f.controller; $("release").hidden = !f.you_control; }
     if (f.pose) onPose(f.pose, now);
     onRun(f.run, f.running);
     draw(f.pose);
@@ -131,13 +136,41 @@
   }
 
   function paintTree(nodes) {
+    let running = null;
     for (const g of document.querySelectorAll("#tree g.node")) {
       const title = g.querySelector("title");
       const st = title ? nodes[title.textContent] : undefined;
       g.classList.remove("st-RUNNING", "st-SUCCESS", "st-FAILURE");
       if (st) g.classList.add("st-" + st);
+      if (st === "RUNNING") running = g;  // the last one drawn is the deepest: the command
     }
+    if (running && running !== state.followed) { state.followed = running; follow(running); }
   }
+
+  // The tree is drawn as large as the panel allows, but never with labels under MIN_LABEL_PX:
+  // a long plan's tree scrolls instead (and follows the running command), and - / + zoom.
+  const MIN_LABEL_PX = 12;
+  function sizeTree() {
+    const svg = document.querySelector("#tree svg");
+    if (!svg) return;
+    const box = svg.viewBox.baseVal, panel = $("tree").clientWidth || 400;
+    const label = Math.max(...Array.from(svg.querySelectorAll("text"),
+                                         (t) => parseFloat(t.getAttribute("font-size")) || 0), 1);
+    const ptToPx = 4 / 3;  // Graphviz draws in points
+    const fit = Math.min(1, panel / (box.width * ptToPx));
+    const scale = Math.max(fit, MIN_LABEL_PX / (label * ptToPx)) * stats.treeZoom;
+    svg.setAttribute("width", `${box.width * ptToPx * scale}px`);
+    svg.setAttribute("height", `${box.height * ptToPx * scale}px`);
+    $("zoom-level").textContent = `${Math.round(scale * 100)}%`;
+  }
+  function follow(node) {
+    const tree = $("tree"), a = tree.getBoundingClientRect(), b = node.getBoundingClientRect();
+    if (b.left < a.left || b.right > a.right) tree.scrollLeft += (b.left + b.right - a.left - a.right) / 2;
+    if (b.top < a.top || b.bottom > a.bottom) tree.scrollTop += (b.top + b.bottom - a.top - a.bottom) / 2;
+  }
+  $("zoom-out").addEventListener("click", () => { stats.treeZoom = Math.max(0.5, stats.treeZoom / 1.25); sizeTree(); });
+  $("zoom-in").addEventListener("click", () => { stats.treeZoom = Math.min(4, stats.treeZoom * 1.25); sizeTree(); });
+  window.addEventListener("resize", sizeTree);
 
   // ---- the canvas ----------------------------------------------------------------------------
   function draw(pose) {
@@ -162,6 +195,7 @@
       state.trail.forEach(([x, y], i) => (i ? g.lineTo : g.moveTo).call(g, sx(x, y), sy(x, y)));
       g.stroke();
     }
+    drawScale(g, c, scale);
     if (!pose) {
       g.fillStyle = "#888"; g.font = "16px sans-serif";
       g.fillText("no pose from this backend", 20, 30);
@@ -174,6 +208,19 @@
     g.beginPath(); g.moveTo(0, -18); g.lineTo(11, 12); g.lineTo(0, 6); g.lineTo(-11, 12); g.closePath(); g.fill();
     g.restore();
     g.fillStyle = "#333"; g.font = "13px sans-serif"; g.fillText(pose.state, px + 14, py - 10);
+  }
+
+  // A scale bar in metres, bottom left: the longest of 1-2-5 steps that fits in a fifth of the canvas.
+  function drawScale(g, c, pxPerM) {
+    let metres = 0.05;
+    for (const m of [0.05, 0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 50]) if (m * pxPerM <= c.width / 5) metres = m;
+    const px = metres * pxPerM, x0 = 12, y0 = c.height - 14;
+    g.strokeStyle = "#222"; g.lineWidth = 3; g.beginPath();
+    g.moveTo(x0, y0 - 6); g.lineTo(x0, y0); g.lineTo(x0 + px, y0); g.lineTo(x0 + px, y0 - 6); g.stroke();
+    const label = metres < 1 ? `${Math.round(metres * 100)} cm` : `${metres} m`;
+    g.fillStyle = "#222"; g.font = "13px sans-serif"; g.fillText(label, x0 + px + 6, y0);
+    g.fillStyle = "#888"; g.fillText("grid 0.5 m", c.width - 80, y0);
+    stats.scaleBar = { metres, px, pxPerM, x0, y0, label };
   }
 
   // ---- planning and running ------------------------------------------------------------------
@@ -190,7 +237,8 @@
       : p.verified === true ? "verified rule reading" : p.verified === false ? "NOT verified (language model)" : "–";
     $("confirm-note").hidden = !(p.runnable && p.needs_confirmation);
     const tree = $("tree");
-    if (p.svg) tree.innerHTML = p.svg;  // our own Graphviz output: labels are allowed command names
+    state.followed = null;
+    if (p.svg) { tree.innerHTML = p.svg; sizeTree(); }  // our own Graphviz output: labels are allowed command names
     else { tree.textContent = ""; const pre = document.createElement("pre"); pre.textContent = p.dot || ""; tree.appendChild(pre); }
     updateRunButton();
     if (!p.runnable) say(p.reason || p.error || "refused", true);
@@ -238,6 +286,7 @@
   }
   $("stop").addEventListener("click", stop);
   $("take").addEventListener("click", () => { if (state.ws) state.ws.send('{"type":"take"}'); });
+  $("release").addEventListener("click", () => { if (state.ws) state.ws.send('{"type":"release"}'); });
   $("clear-trail").addEventListener("click", () => { state.trail = []; state.trailLength = 0;
     $("trail-length").textContent = "0.00"; $("trail-points").textContent = "0"; });
 
