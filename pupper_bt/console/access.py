@@ -8,8 +8,12 @@ Checked for every HTTP request and WebSocket before any route runs, in this orde
 * host: without a token, a loopback name only (a DNS-rebinding site sends its own);
 * token: when one is required, in the same-site cookie the first page load sets (or ``?token=``,
   or the ``X-Console-Token`` header); the cookie lets the page drop it from its address bar;
-* connections: WebSockets open plus requests in flight, per client address and in total, so 50
-  watcher sockets or a burst of requests cannot starve the controlling page (STOP is never capped);
+* connections: WebSockets open plus requests in flight, per client address and in total, and a
+  request rate per client address, so 50 watcher sockets or a flood of requests cannot starve the
+  controlling page. A request over the rate waits its turn; one over a cap is answered only after
+  ``refusal_delay_s``, so a client that floods waits instead of spinning (on the console's
+  machine too, where the controlling page's browser may be). STOP, and the requests of the page
+  in control (its client id, which only it was told), are never capped or slowed;
 * body: read here, whatever its framing (``Content-Length``, chunked; both together is refused),
   up to the limit and within a deadline, before the route sees any of it.
 
@@ -25,16 +29,18 @@ import secrets
 from collections import Counter
 from dataclasses import dataclass
 from http.cookies import SimpleCookie
+from typing import Callable
 from urllib.parse import parse_qs, urlsplit
 
 from starlette.responses import JSONResponse
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-__all__ = ["Access", "ConsoleLimits", "RedactTokens", "TOKEN_HEADER", "TOKEN_COOKIE"]
+__all__ = ["Access", "ConsoleLimits", "RedactTokens", "TOKEN_HEADER", "TOKEN_COOKIE", "CLIENT_HEADER"]
 
 log = logging.getLogger("pupper_bt")
 
 TOKEN_HEADER = "x-console-token"
+CLIENT_HEADER = "x-console-client"
 TOKEN_COOKIE = "pupper_console_token"
 #: The page's scheme for each scope scheme: a WebSocket's Origin is its page's, http(s).
 _PAGE_SCHEME = {"http": "http", "ws": "http", "https": "https", "wss": "https"}
@@ -54,6 +60,9 @@ class ConsoleLimits:
     deadman_s: float = 0.4                   # + one frame period < the 0.5 s the page promises
     max_connections_per_client: int = 8      # a few tabs of one person: each page holds 1-3
     max_connections: int = 32                # a class watching one robot
+    requests_per_s_per_client: float = 20.0  # a page makes a few per command
+    request_burst: int = 40                  # a page's load (its assets, history, socket) and more
+    refusal_delay_s: float = 1.0             # how long a refused client waits for its answer
 
 
 def _error(status: int, message: str, *, close: bool = False) -> JSONResponse:
@@ -84,11 +93,16 @@ class RedactTokens(logging.Filter):
 class Access:
     """ASGI middleware: origin, host, token, connection caps and body limits (see the module)."""
 
-    def __init__(self, app: ASGIApp, *, token: str | None, limits: ConsoleLimits) -> None:
+    def __init__(self, app: ASGIApp, *, token: str | None, limits: ConsoleLimits,
+                 in_control: Callable[[str], bool] = lambda client_id: False) -> None:
         self.app = app
         self.token = token
         self.limits = limits
+        self.in_control = in_control   # is this X-Console-Client the page in control?
         self._open: Counter[str] = Counter()
+        self._buckets: dict[str, tuple[float, float]] = {}   # client -> (tokens, when)
+        self._held = 0                                        # refusals being delayed now
+        self._refusing: set[str] = set()                      # logged once per episode
 
     # -- who -----------------------------------------------------------------------------------
     def _token_ok(self, scope: Scope) -> bool:
@@ -140,6 +154,46 @@ class Access:
             return (f"the console has {self.limits.max_connections} connections open, its limit: "
                     "close some of its pages, then reload")
         return None
+
+    async def _pace(self, client: str) -> str | None:
+        """Wait for ``client``'s turn under its request rate (a token bucket); a refusal if its
+        turn is further off than ``refusal_delay_s`` (after waiting that long)."""
+        loop = asyncio.get_running_loop()
+        now_s = loop.time()
+        rate, burst = self.limits.requests_per_s_per_client, float(self.limits.request_burst)
+        tokens, then_s = self._buckets.get(client, (burst, now_s))
+        tokens = min(burst, tokens + (now_s - then_s) * rate)
+        wait_s = max(0.0, (1.0 - tokens) / rate)
+        if wait_s > self.limits.refusal_delay_s:
+            self._buckets[client] = (tokens, now_s)
+            await asyncio.sleep(self.limits.refusal_delay_s)
+            return (f"too many requests from {client} (over {rate:g} a second): "
+                    "wait a moment, then reload")
+        self._buckets[client] = (tokens - 1.0, now_s)   # queued: the next one waits longer
+        if len(self._buckets) > 4096:                   # forget clients that went quiet
+            self._buckets = {k: v for k, v in self._buckets.items() if now_s - v[1] < 60.0}
+        if wait_s > 0:
+            await asyncio.sleep(wait_s)
+        return None
+
+    async def _refuse(self, client: str, message: str, scope: Scope, receive: Receive,
+                      send: Send, *, status: int, delay: bool) -> None:
+        """Answer a refused client, after ``refusal_delay_s`` unless too many wait already."""
+        if client not in self._refusing:
+            self._refusing.add(client)
+            log.warning("console: %s", message)
+        if delay and self._held < 2 * self.limits.max_connections:
+            self._held += 1
+            try:
+                await asyncio.sleep(self.limits.refusal_delay_s)
+            finally:
+                self._held -= 1
+        if scope["type"] == "websocket":   # accepted, then closed with a reason the page can show
+            await receive()
+            await send({"type": "websocket.accept"})
+            return await send({"type": "websocket.close", "code": TRY_AGAIN_LATER,
+                               "reason": message[:120]})
+        return await _error(status, message, close=True)(scope, receive, send)
 
     async def _read_body(self, receive: Receive, limit: int) -> bytes | None:
         """The whole body, or None once it is over ``limit`` bytes (the rest is never read)."""
@@ -210,19 +264,20 @@ class Access:
                 return await send({"type": "websocket.close", "code": 4403})
             return await _error(403, refusal)(scope, receive, send)
         client = (scope.get("client") or ("unknown",))[0]
-        capped = not (scope["type"] == "http" and scope["path"] == "/api/stop")  # STOP always
+        capped = not (scope["type"] == "http" and (scope["path"] == "/api/stop" or self.in_control(
+            dict(scope.get("headers", [])).get(CLIENT_HEADER.encode(), b"").decode("latin-1"))))
         if capped:
             over = self._over_cap(client)
             if over is not None:
-                log.info("console: %s", over)
-                if websocket:   # accepted, then closed with a reason the page can show
-                    await receive()
-                    await send({"type": "websocket.accept"})
-                    return await send({"type": "websocket.close", "code": TRY_AGAIN_LATER,
-                                       "reason": over[:120]})
-                return await _error(503, over, close=True)(scope, receive, send)
+                return await self._refuse(client, over, scope, receive, send, status=503, delay=True)
             self._open[client] += 1
         try:
+            if capped:
+                too_fast = await self._pace(client)
+                if too_fast is not None:
+                    return await self._refuse(client, too_fast, scope, receive, send, status=429,
+                                              delay=False)   # it has waited already
+                self._refusing.discard(client)
             if not websocket and self.token is not None:
                 send = self._with_cookie(send)
             if not websocket and scope["method"] in ("POST", "PUT", "PATCH"):

@@ -25,14 +25,12 @@ from fastapi.responses import FileResponse, HTMLResponse, JSONResponse
 from fastapi.staticfiles import StaticFiles
 
 from ..errors import PupperError
-from .access import TOKEN_HEADER, Access, ConsoleLimits
+from .access import CLIENT_HEADER, TOKEN_HEADER, Access, ConsoleLimits
 from .session import ConsoleError, ConsoleSession
 
 __all__ = ["create_app", "ConsoleLimits", "TOKEN_HEADER", "CLIENT_HEADER"]
 
 log = logging.getLogger("pupper_bt")
-
-CLIENT_HEADER = "x-console-client"
 
 
 def _error(status: int, message: str) -> JSONResponse:
@@ -305,4 +303,6 @@ def create_app(
             if room.leave(client) and session.running:
                 session.request_stop("dead-man stop: the controlling page disconnected")
 
-    return Access(app, token=token, limits=limits)
+    return Access(app, token=token, limits=limits,
+                  in_control=lambda client_id: bool(client_id) and room.controller is not None
+                  and secrets.compare_digest(client_id, room.controller))

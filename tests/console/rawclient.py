@@ -119,6 +119,14 @@ class WebSocketClient:
         code = struct.unpack("!H", payload[:2])[0] if len(payload) >= 2 else 1005
         return code, payload[2:].decode("utf-8", "replace")
 
+    def send_text(self, text: str) -> None:
+        """One masked text frame (a client must mask what it sends)."""
+        payload = text.encode()
+        mask = os.urandom(4)
+        assert len(payload) < 126
+        self.sock.sendall(bytes([0x81, 0x80 | len(payload)]) + mask +
+                          bytes(b ^ mask[i % 4] for i, b in enumerate(payload)))
+
     def close(self) -> None:
         self.sock.close()
 

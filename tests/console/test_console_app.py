@@ -196,3 +196,13 @@ def test_other_web_sites_and_other_host_names_are_refused(session):
             assert refused.status_code == 403 and "not allowed" in refused.json()["error"], origin
         same = client.post("/api/stop", json={}, headers={"Origin": "http://127.0.0.1:8080"})
         assert same.status_code == 200
+
+
+def test_a_client_over_its_request_rate_is_refused_but_stop_never_is(session):
+    # A rate so low that no refill happens during the test: the burst, then refusals.
+    limits = ConsoleLimits(requests_per_s_per_client=0.001, request_burst=2, refusal_delay_s=0.0)
+    with TestClient(create_app(session, limits=limits), base_url=LOCAL) as client:
+        assert [client.get("/api/state").status_code for _ in range(2)] == [200, 200]
+        refused = client.get("/api/state")
+        assert refused.status_code == 429 and "too many requests from testclient" in refused.json()["error"]
+        assert client.post("/api/stop", json={}).status_code == 200

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import queue
+import struct
 
 import pytest
 
@@ -70,13 +71,22 @@ def test_connections_are_capped_per_client_and_in_total_but_stop_never_is(tmp_pa
                            history=tmp_path / "history.jsonl")
     sockets: list[rawclient.WebSocketClient] = []
     try:
+        hellos = []
+
         def watcher(source: str) -> tuple[int, str] | None:
             ws = rawclient.websocket(server.base, source=source)
             sockets.append(ws)
             assert ws.status == 101
-            return ws.close_code()          # None: accepted (its first frame is the hello)
+            opcode, payload = ws.frame()
+            if opcode == 0x8:
+                return struct.unpack("!H", payload[:2])[0], payload[2:].decode()
+            hellos.append(json.loads(payload))
+            return None                     # accepted: its first frame is the hello
 
         assert all(watcher("127.0.0.1") is None for _ in range(8))    # 8 per client
+        sockets[0].send_text('{"type": "take"}')                      # one of them controls
+        while not json.loads(sockets[0].frame()[1]).get("you_control"):
+            pass
         code, reason = watcher("127.0.0.1")
         assert code == 1013 and "too many connections from 127.0.0.1" in reason
         for source in ("127.0.0.2", "127.0.0.3", "127.0.0.4"):        # 32 in total
@@ -88,6 +98,13 @@ def test_connections_are_capped_per_client_and_in_total_but_stop_never_is(tmp_pa
         stopped = rawclient.request(server.base, "POST /api/stop HTTP/1.1\nHost: {host}\n"
                                     "Content-Length: 2", b"{}", source="127.0.0.5")
         assert stopped.status == 200      # STOP is never capped
+        planned = rawclient.request(server.base, PLAN_HEAD.replace("nobody", hellos[0]["client"]) +
+                                    f"\nContent-Length: {len(SMALL)}", SMALL, source="127.0.0.5")
+        assert planned.status == 200, planned   # nor is the page in control
+        assert json.loads(planned.body)["plan"]["commands"] == ["SIT"]
+        anyone = rawclient.request(server.base, PLAN_HEAD.replace("nobody", hellos[1]["client"]) +
+                                   f"\nContent-Length: {len(SMALL)}", SMALL, source="127.0.0.5")
+        assert anyone.status == 503             # a watcher's id is no pass
     finally:
         for ws in sockets:
             ws.close()

@@ -11,7 +11,7 @@
   const state = { client: null, control: false, plan: null, ws: null, recorder: null,
                   trail: [], trailLength: 0, lastRunStatus: null, lastRunId: null };
   const stats = { frames: 0, fps: 0, stopSentAt: null, runPressedAt: null, firstMotionAt: null,
-                  lastPose: null, scaleBar: null, treeZoom: 1 };
+                  lastPose: null, scaleBar: null, treeZoom: 1, lastBeatAt: null, maxBeatGapMs: 0 };
   window.consoleStats = stats;  // read by the tests and bench/bench_console.py
 
   function headers(extra) {
@@ -45,7 +45,13 @@
     let beat = null;
     ws.onopen = () => {
       $("connection").textContent = "connected"; $("connection").className = "badge ok";
-      beat = setInterval(() => { if (ws.readyState === 1) ws.send('{"type":"beat"}'); }, 100);
+      beat = setInterval(() => {
+        if (ws.readyState !== 1) return;
+        ws.send('{"type":"beat"}');
+        const now = performance.now();  // the longest the page itself went without beating
+        if (stats.lastBeatAt !== null) stats.maxBeatGapMs = Math.max(stats.maxBeatGapMs, now - stats.lastBeatAt);
+        stats.lastBeatAt = now;
+      }, 100);
     };
     ws.onmessage = (event) => {
       const msg = JSON.parse(event.data);
