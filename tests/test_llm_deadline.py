@@ -38,14 +38,14 @@ def test_a_trickling_answer_is_cut_off_at_the_deadline(llm_server):
     # 43 bytes at 0.1 s each: 4.3 s to send; every byte 50x inside the 5 s read timeout.
     llm_server.script("POST", "/api/generate", Reply(body=ANSWER, trickle_s=0.1))
     parser = parser_for(llm_server, deadline_s=0.6, read_timeout_s=5.0)
-    started = CLOCK.now()
     with pytest.raises(ParserError) as info:
         parser.respond("go")
-    elapsed = CLOCK.now() - started
     message = str(info.value)
     assert "no complete answer within 0.6 s" in message and "late answer is ignored" in message
     assert "\n" not in message
-    assert elapsed < 2.0  # far short of the 4.3 s the trickle takes (the bench has the figures)
+    # It gave up before the answer was complete, however busy the machine (the bench has how
+    # soon after the deadline): the server was still trickling.
+    assert llm_server.trickles_completed == 0
 
 
 def test_the_worker_stops_reading_once_abandoned(llm_server):

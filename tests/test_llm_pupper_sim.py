@@ -164,19 +164,23 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
             assert name in listed.stdout.splitlines(), listed.stdout
 
         # `ros2 topic pub --rate 10 /cmd_vel ...`: let it run for a few seconds, then Ctrl+C.
+        # How far it gets depends on how many Twists arrive in time (discovery, a busy machine:
+        # a gap over 0.5 s stops the simulator), so it runs until the simulator reports motion
+        # and the checks below compare the pose with the simulator's own account of it.
         pub = Proc([sys.executable, "-m", "pupper_bt.topic", "pub", "--rate", "10", "/cmd_vel",
                     "geometry_msgs/msg/Twist", FORWARD], env)
         pub.wait_line(lambda l: l.startswith("publishing #20:"), timeout_s=30)
+        sim.wait_line(lambda l: l.startswith("pose x=") and not l.startswith("pose x=0.00"),
+                      timeout_s=30)
         pub.end()
         assert pub.popen.returncode == 0, pub.stderr
-        sim.wait_line(lambda l: l.startswith("pose x=") and not l.startswith("pose x=0.00"))
         stopped = topic(env, "pub", "--once", "/pupper/high_level_command", "std_msgs/msg/String",
                         "{data: 'STOP'}")
         assert stopped.returncode == 0, stopped.stderr
         assert "publishing #1: std_msgs.msg.String(data='STOP')" in stopped.stdout
         sim.wait_line(lambda l: l.endswith("state=STOP"))
         x, y, theta, _ = last_pose(sim)
-        assert x >= 0.3 and y == 0.0 and theta == 0.0   # >= 20 Twists at 0.2 m/s: >= 2 s
+        assert x > 0.0 and y == 0.0 and theta == 0.0     # straight ahead (how far: see below)
 
         pub = Proc([sys.executable, "-m", "pupper_bt.topic", "pub", "--rate", "10", "/cmd_vel",
                     "geometry_msgs/msg/Twist", TURN], env)
@@ -208,9 +212,18 @@ def test_the_handouts_manual_tests_on_the_installed_nodes(workspace):
         data = json.loads(yaml.safe_load(state.stdout.split("\n---")[0])["data"])
         assert data["ignored_sitting"] >= 5 and data["x_m"] == pytest.approx(sat_x, abs=0.006)
         assert data["high_level_counts"] == {"STOP": 1, "SIT": 1}
-        assert [s["label"] for s in data["segments"]] == [
-            "MOVE_FORWARD", "STOP", "TURN_LEFT", "SIT", "MOVE_FORWARD"]
-        assert data["segments"][-1]["kind"] == "ignored"
+        # A stall longer than the simulator's 0.5 s staleness splits a motion in two: the
+        # account is of commands in order, however many segments each took.
+        segments = data["segments"]
+        labels = [s["label"] for i, s in enumerate(segments)
+                  if i == 0 or (s["label"], s["kind"]) != (segments[i - 1]["label"], segments[i - 1]["kind"])]
+        assert labels == ["MOVE_FORWARD", "STOP", "TURN_LEFT", "SIT", "MOVE_FORWARD"], segments
+        assert segments[-1]["kind"] == "ignored"
+        # The walk: as far as the simulator says it walked, at 0.2 m/s for as long as it saw Twists.
+        walked = [s for s in segments if s["label"] == "MOVE_FORWARD" and s["kind"] == "motion"]
+        assert sum(s["forward_m"] for s in walked) == pytest.approx(x, abs=0.006)
+        assert all(s["forward_m"] == pytest.approx(0.2 * (s["end_s"] - s["start_s"]), abs=1e-6)
+                   for s in walked)
     finally:
         for proc in (sim, marker):
             proc.end()

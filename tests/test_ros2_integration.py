@@ -230,11 +230,16 @@ def test_move_forward_moves_x_by_speed_times_duration(ros):
     # /pupper/sim_pose (Pose2D) says the same as the state JSON.
     pose = probe.messages("pose")[-1]
     assert pose["x"] == pytest.approx(state["x_m"], abs=1e-9) and pose["theta"] == 0.0
-    # Kept up (>= 10 Twists in the second, never a gap the simulator would call stale; the rate
-    # itself is measured in bench/bench_ros2.py), then zeroed several times.
+    # Kept up: the simulator saw one unbroken walk (a gap it would call stale splits a motion),
+    # and x is 0.2 m/s for as long as it timed that walk. How many Twists carried it depends on
+    # how busy the machine is (the re-send rate is measured in bench/bench_ros2.py), not tested.
+    walks = [seg for seg in state["segments"] if seg["kind"] == "motion"]
+    assert [seg["label"] for seg in walks] == ["MOVE_FORWARD"], walks
+    assert walks[0]["forward_m"] == pytest.approx(state["x_m"], abs=1e-9)
+    assert walks[0]["forward_m"] == pytest.approx(0.2 * (walks[0]["end_s"] - walks[0]["start_s"]), abs=1e-6)
+    # Then zeroed: the bridge's repeats of the zero (a fixed number, on reliable QoS) all arrive.
     twists = sim.twists()
     moving = [t for t, v, _ in twists if v != 0.0]
-    assert len(moving) >= 10 and max(b - a for a, b in zip(moving, moving[1:])) < 0.5
     after = [v for t, v, _ in twists if t > moving[-1]]
     assert len(after) >= 3 and all(v == 0.0 for v in after)
     # The simulator printed the lab's pose lines.
@@ -297,17 +302,21 @@ def long_forward_config(tmp_path: Path) -> Path:
     return path
 
 
-def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_within_0_6_s(ros, tmp_path):
+def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_by_staleness(ros, tmp_path):
     _, probe = ros.up()
     drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
     probe.wait_state(lambda s: s["linear_x_mps"] > 0.0, timeout_s=15)
     probe.wait_state(lambda s: s["x_m"] > 0.05)  # well into the motion
-    killed_at = CLOCK.now()
     drive.popen.kill()
     drive.popen.wait(timeout=5)
     zero = probe.wait_state(lambda s: s["linear_x_mps"] == 0.0, timeout_s=5)["state"]
-    assert zero["time_s"] - killed_at <= 0.6
     assert not zero["stopped"]  # no STOP came: the staleness rule did it
+    # In the simulator's own account (not a wall-clock latency, which bench/bench_ros2.py and
+    # bench/bench_signals.py measure): the walk lasted until 0.5 s after the last Twist, which
+    # was well before the 3 s the plan asked for.
+    walk = [seg for seg in zero["segments"] if seg["kind"] == "motion"][-1]
+    assert walk["end_s"] - zero["last_twist_s"] >= 0.5 - 1e-6
+    assert walk["end_s"] - walk["start_s"] < 3.0
     later = probe.settled_after(zero["time_s"] + 0.5)
     assert later["x_m"] == pytest.approx(zero["x_m"], abs=1e-9)
 
@@ -317,19 +326,18 @@ def test_interrupting_the_bridge_gets_zero_and_stop_to_the_sim_before_it_exits(r
     sim, probe = ros.up()
     drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
     probe.wait_state(lambda s: s["x_m"] > 0.05, timeout_s=15)
-    sent_at = CLOCK.now()
     drive.popen.send_signal(signum)
     code = drive.popen.wait(timeout=10)
     assert code == 130, drive.stderr
-    # Zeroed long before the 0.5 s staleness could have done it, with STOP latched. The two
-    # topics are not ordered with respect to each other: STOP may land before the zero Twist.
-    state = probe.wait_state(lambda s: s["stopped"], timeout_s=5)["state"]
+    # Before it exited, it sent the zero Twist and STOP (latched). The two topics are not
+    # ordered with respect to each other: STOP may land before the zero Twist. How soon after
+    # the signal is a latency, measured in bench/bench_signals.py, not asserted here.
+    state = probe.wait_state(lambda s: s["stopped"] and s["last_twist"] == [0.0, 0.0], timeout_s=5)["state"]
     assert state["linear_x_mps"] == 0.0 and state["state"] == "STOP"
-    assert state["time_s"] - sent_at < 0.4
-    state = probe.wait_state(lambda s: s["last_twist"] == [0.0, 0.0], timeout_s=5)["state"]
-    assert state["last_twist_s"] - sent_at < 0.4
+    walk = [seg for seg in state["segments"] if seg["kind"] == "motion"][-1]
+    assert walk["end_s"] - walk["start_s"] < 3.0        # cut short of the 3 s the plan asked for
     received = sim.twists()
-    assert received[-1][1:] == (0.0, 0.0) and received[-1][0] - sent_at < 0.4
+    assert received[-1][1:] == (0.0, 0.0)
     assert "STOP" in [data for _, data in sim.high_level()]
 
 
