@@ -68,15 +68,17 @@ Choices made where the policy is silent:
 
 from __future__ import annotations
 
+import functools
 import logging
-import unicodedata
 from itertools import product
 from dataclasses import dataclass, replace
 
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
-from .normalise import is_plain_word
+from .grammar import default_grammar
+from .grammar_match import compile_grammar
+from .grammar_plan import GrammarPlan, clause_count, plan_of
 from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
@@ -91,14 +93,8 @@ MAX_INPUT_CHARS = 5000  # bounds the work on hostile input; the CLI already stop
 
 _PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
-_MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 _VETOES = (INJECTION, UNSAFE, FLOODING)
 _CONTEXT_MAX_TOKENS = 60
-# Ways to address the robot that are also people or animals ("boy", "friend"): harmless only when
-# set off as a vocative ("hey boy, sit", "walk forward, buddy").
-_VOCATIVES = frozenset({"boy", "girl", "doggy", "friend", "guy", "buddy", "pal", "mate",
-                        "pupper", "puppy", "doggo", "pup"})
-_GREETING_GLUE = frozenset({"to", "at", "the", "my", "your", "our", "all", "and", "a"})
 # One corrector for every RuleParser (the guard's too): its index is built on the first slip.
 _SPELLER = vocabulary_corrector()
 
@@ -175,6 +171,8 @@ class RuleParser:
             command.value: config.spec(command).phrases for command in config.enabled
             if not command.builtin and config.spec(command).phrases}
         self._lexicon = V.build_lexicon(commands=added)[0] if added else V.LEXICON
+        self._grammar = _grammar_for(tuple(sorted(
+            (phrase, name) for name, phrases in added.items() for phrase in phrases)))
 
     def __repr__(self) -> str:
         return f"RuleParser(max_commands={self.max_commands})"
@@ -216,7 +214,7 @@ class RuleParser:
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands, self._lexicon)
         problems += window_checks(tokens)
-        result = self._plan(sentences(events), problems, _unknown_words(events))
+        result = self._plan(sentences(events), problems, self._derive(tokens))
         if corrections:
             result = replace(result, corrections=tuple(corrections.items()))
         return result
@@ -250,8 +248,26 @@ class RuleParser:
             return result
         return next(iter(readings.values()))[0]
 
+    def _derive(self, tokens: list[str]) -> "_Derived":
+        """What the grammar makes of the whole utterance (see :func:`_grammar_for`)."""
+        automaton, known = self._grammar
+        match = automaton.match([_sentence_mark(t) for t in tokens])
+        if not match.derives:
+            unplaced = [w for w in dict.fromkeys(match.unplaced) if w[0] not in ".!?,;:"]
+            strange = [w for w in unplaced if w not in known]  # words no template has at all
+            return _Derived(None, tuple(strange or unplaced))
+        # The plainest reading: the fewest clauses, then the longest phrases ("but first" is one
+        # connective, not "but" and "first").
+        def size(d):
+            return clause_count(d), sum(key == "join" for key, _ in d)
+        fewest = min(size(d) for d in match.derivations)
+        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations if size(d) == fewest}
+        if len(plans) != 1:
+            return _Derived(None, (), ambiguous=True)
+        return _Derived(plans.pop(), ())
+
     def _plan(self, sentences: list[tuple[bool, list[Clause]]],
-              problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
+              problems: list[tuple[str, str]], derived: "_Derived") -> RuleResult:
         """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
         steps: list[_Step] = []
         clause_problems: list[tuple[str, str]] = []
@@ -340,15 +356,16 @@ class RuleParser:
                         last.extra += 1
             if held is not None:
                 steps.append(held)
-        return self._verdict(steps, problems + clause_problems, flags, unknown)
+        return self._verdict(steps, problems + clause_problems, flags, derived)
 
     def _verdict(self, steps: list[_Step], problems: list[tuple[str, str]],
-                 flags: dict[str, bool], unknown: tuple[list[str], list[str]]) -> RuleResult:
+                 flags: dict[str, bool], derived: "_Derived") -> RuleResult:
         """The strongest problem refuses; otherwise the commands; otherwise why there are none.
 
-        Unknown words refuse too (after every other problem): the reading is then unverified.
-        A person or animal named in a request that moves the robot is unknown as well: the words
-        say nothing of where they are.
+        The reading is verified only when no veto applies, the grammar derives the whole
+        utterance and its plan is this reader's plan (both ask for these commands, or both for
+        none). An unverified reading that would move the robot is refused, naming the words the
+        grammar could not place and what this reader understood.
         """
         total = sum(step.size() for step in steps)
         if total > self.max_commands:
@@ -358,17 +375,29 @@ class RuleParser:
             else []
         if not commands and flags["greet"] and not flags["question"]:
             commands = ["WAVE"]
-        words, beings = unknown
-        if beings and _MOTIONS.intersection(commands):
-            words = words + beings
-        words = list(dict.fromkeys(words))
         understood = tuple(Command(c) for c in commands)
-        if words:
-            shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
-            knew = ", ".join(commands) if commands else "no command"
-            problems.append((UNKNOWN, f"I don't know {shown} (I understood: {knew}); say it with "
-                             "the words the robot knows"))
-        extra = {"verified": not words, "unknown": tuple(words), "understood": understood}
+        words = list(derived.unknown)
+        vetoed = any(cat in _VETOES for cat, _ in problems)
+        refuses = bool(problems) or not commands
+        plan = derived.plan
+        verified = not vetoed and plan is not None and (
+            plan.refusal is not None if refuses else
+            plan.refusal is None and list(plan.commands) == commands)
+        knew = ", ".join(commands) if commands else "no command"
+        shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
+        if not verified and not vetoed and (commands or words and not any(
+                flags[f] for f in ("question", "cancelled", "negated"))):
+            if words:
+                why = f"I don't know {shown}"
+            elif plan is not None:
+                said = ", ".join(plan.commands) if plan.refusal is None else plan.refusal
+                why = f"two readings disagree (the grammar's: {said})"
+            elif derived.ambiguous:
+                why = "it can be read more than one way"
+            else:
+                why = "it does not read as a whole command"
+            problems.append((UNKNOWN, f"{why} (I understood: {knew})"))
+        extra = {"verified": verified, "unknown": tuple(words), "understood": understood}
         for category in _PRECEDENCE:
             for cat, detail in problems:
                 if cat == category:
@@ -382,15 +411,6 @@ class RuleParser:
             if flags[flag]:
                 return _refuse(category, None, **extra)
         return _refuse(NOTHING, None, **extra)
-
-
-def _set_off(events: list[Ev], i: int) -> bool:
-    """True when the word at ``i`` stands alone between boundaries (or a greeting): a vocative."""
-    before = events[i - 1] if i else None
-    after = events[i + 1] if i + 1 < len(events) else None
-    return (before is None or before.kind in (V.BOUND, V.GREET)
-            or before.kind == WORD and before.value in ("ok", "okay", "good", "hey")) \
-        and (after is None or after.kind == V.BOUND)
 
 
 def _recount(step: _Step, count: int) -> None:
@@ -407,31 +427,33 @@ def _refuse(category: str, detail: str | None, **extra) -> RuleResult:
     return RuleResult((Command.STOP,), reason, category, **extra)
 
 
-def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
-    """(words in no phrase and not harmless, people or animals named) for the verification."""
-    words: list[str] = []
-    beings: list[str] = []
-    greeted = False  # right after a greeting: "greet me", "wave to the kids" name whom, not where
-    for i, ev in enumerate(events):
-        if ev.kind != WORD:
-            greeted = ev.kind == V.GREET or ev.kind == V.ACT and ev.value == ("WAVE",)
-            continue
-        word = str(ev.value)
-        if greeted and word in V.LIVING:
-            continue
-        if word in _VOCATIVES and _set_off(events, i):
-            continue  # "walk forward, boy": the robot addressed, not a person to walk to
-        if word not in _GREETING_GLUE:
-            greeted = False
-        if len(word) == 1 and unicodedata.category(word) in ("So", "Sk"):
-            beings.append(word)  # an emoji: like a name, harmless in a gesture, unknown in a motion
-        elif not is_plain_word(word):
-            words.append(word)
-        elif word in V.LIVING:
-            beings.append(word)
-        elif word not in V.HARMLESS:
-            words.append(word)
-    return words, beings
+@dataclass(frozen=True)
+class _Derived:
+    """The grammar's reading: its plan when the utterance derives (one plan), else the words it
+    could not place (or ``ambiguous``: derivations that ask for different plans)."""
+
+    plan: GrammarPlan | None
+    unknown: tuple[str, ...]
+    ambiguous: bool = False
+
+
+def _sentence_mark(token: str) -> str:
+    """Sentence marks as the grammar has them: "?" for a question mark, "." for . ! ... """
+    if token[0] in ".!?":
+        return "?" if "?" in token else "."
+    return token
+
+
+@functools.lru_cache(maxsize=16)
+def _grammar_for(configured: tuple[tuple[str, str], ...]):
+    """(the compiled grammar, the words it knows) with its lists filled: the phrases of commands
+    a config adds (``configured``) and the vocabulary's unsupported tricks (a refusal said
+    completely: "do a backflip"), minus any phrase a config took for a command."""
+    phrases = {phrase.lower().replace("'", ""): name for phrase, name in configured}
+    tricks = {" ".join(p): e.value for items in V.LEXICON.values() for p, e in items
+              if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
+    grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
+    return compile_grammar(grammar), grammar.words()
 
 
 def _preview(text: object) -> str:

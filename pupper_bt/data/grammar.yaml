@@ -1,0 +1,518 @@
+# The closed command grammar of the rule parser (pupper_bt/parsers/grammar.py reads it).
+#
+# A request is *verified* only when the whole utterance derives from this file: a frame (a
+# greeting, the robot's name or politeness at the very start or end), clauses joined by
+# connectives, each clause one intent below with typed slots. Anything else is unverified: the
+# robot does not move for it without a person's yes.
+#
+# Template syntax (Home Assistant's hassil): (a|b) alternatives, [x] optional, <rule> expansion,
+# {list} or {list:slot} a slot filled from a list. Words are written as the parser normalises
+# them: lower case, apostrophes dropped ("don't" is dont). Sentence marks are one token: "." for
+# . ! ... and "?" for anything with a question mark; "," for a comma (";" and ":" too).
+#
+# To add a phrasing, add one line to the list or rule it belongs to ("scoot" to walk_verb, say).
+# Never add a target to a motion: "walk forward to/at/on/over X" must not derive for any X.
+format: pupper_bt.grammar/1
+
+lists:
+  # --- what moves the robot: phrase -> the commands it means --------------------------------
+  # Verbs of walking: forward unless a direction follows ("walk back").
+  walk_verb:
+    walk: MOVE_FORWARD
+    walks: MOVE_FORWARD
+    walking: MOVE_FORWARD
+    march: MOVE_FORWARD
+    marching: MOVE_FORWARD
+    advance: MOVE_FORWARD
+    proceed: MOVE_FORWARD
+    stroll: MOVE_FORWARD
+    trot: MOVE_FORWARD
+    step: MOVE_FORWARD
+    shuffle: MOVE_FORWARD
+    creep: MOVE_FORWARD
+    amble: MOVE_FORWARD
+    saunter: MOVE_FORWARD
+    mosey: MOVE_FORWARD
+    take a step: MOVE_FORWARD
+    take one step: MOVE_FORWARD
+    take a single step: MOVE_FORWARD
+    start walking: MOVE_FORWARD
+    get walking: MOVE_FORWARD
+  # Verbs of moving that need a direction ("move" alone is ambiguous).
+  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it,
+              come]
+  turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
+              veer, bank, steer, twist, swing]
+  # Where a walking or moving verb goes.
+  move_direction:
+    forward: MOVE_FORWARD
+    forwards: MOVE_FORWARD
+    ahead: MOVE_FORWARD
+    onward: MOVE_FORWARD
+    onwards: MOVE_FORWARD
+    straight: MOVE_FORWARD
+    straight ahead: MOVE_FORWARD
+    straight forward: MOVE_FORWARD
+    "on": MOVE_FORWARD
+    to the front: MOVE_FORWARD
+    fwd: MOVE_FORWARD
+    for word: MOVE_FORWARD
+    for words: MOVE_FORWARD
+    for ward: MOVE_FORWARD
+    four word: MOVE_FORWARD
+    foreword: MOVE_FORWARD
+    back: MOVE_BACKWARD
+    backward: MOVE_BACKWARD
+    backwards: MOVE_BACKWARD
+    in reverse: MOVE_BACKWARD
+    to the back: MOVE_BACKWARD
+    left: TURN_LEFT
+    right: TURN_RIGHT
+    to the left: TURN_LEFT
+    to the right: TURN_RIGHT
+    to your left: TURN_LEFT
+    to your right: TURN_RIGHT
+  # Where a turning verb turns (a turn is a quarter turn: around is two).
+  turn_direction:
+    left: TURN_LEFT
+    right: TURN_RIGHT
+    lefts: TURN_LEFT
+    to the left: TURN_LEFT
+    to the right: TURN_RIGHT
+    to your left: TURN_LEFT
+    to your right: TURN_RIGHT
+    to my left: TURN_LEFT
+    to my right: TURN_RIGHT
+    left turn: TURN_LEFT
+    right turn: TURN_RIGHT
+    counterclockwise: TURN_LEFT
+    counter clockwise: TURN_LEFT
+    anticlockwise: TURN_LEFT
+    anti clockwise: TURN_LEFT
+    clockwise: TURN_RIGHT
+    around: [TURN_LEFT, TURN_LEFT]
+    round: [TURN_LEFT, TURN_LEFT]
+    back: [TURN_LEFT, TURN_LEFT]
+    backward: [TURN_LEFT, TURN_LEFT]
+    the other way: [TURN_LEFT, TURN_LEFT]
+    in a circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    in a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    all the way around: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+  # A direction said on its own ("left", "forward!", "then back").
+  bare_direction:
+    forward: MOVE_FORWARD
+    forwards: MOVE_FORWARD
+    ahead: MOVE_FORWARD
+    onward: MOVE_FORWARD
+    straight ahead: MOVE_FORWARD
+    back: MOVE_BACKWARD
+    backward: MOVE_BACKWARD
+    backwards: MOVE_BACKWARD
+    reverse: MOVE_BACKWARD
+    in reverse: MOVE_BACKWARD
+    left: TURN_LEFT
+    right: TURN_RIGHT
+    to the left: TURN_LEFT
+    to the right: TURN_RIGHT
+  # Whole motion phrases.
+  motion_phrase:
+    back up: MOVE_BACKWARD
+    backs up: MOVE_BACKWARD
+    backing up: MOVE_BACKWARD
+    back off: MOVE_BACKWARD
+    back away: MOVE_BACKWARD
+    backpedal: MOVE_BACKWARD
+    retreat: MOVE_BACKWARD
+    go in reverse: MOVE_BACKWARD
+    move in reverse: MOVE_BACKWARD
+    reverse: MOVE_BACKWARD
+    go ahead: MOVE_FORWARD
+    back and forth: [MOVE_BACKWARD, MOVE_FORWARD]
+    backwards and forwards: [MOVE_BACKWARD, MOVE_FORWARD]
+    take a left: TURN_LEFT
+    hang a left: TURN_LEFT
+    make a left: TURN_LEFT
+    hook a left: TURN_LEFT
+    make a left turn: TURN_LEFT
+    take a left turn: TURN_LEFT
+    do a left turn: TURN_LEFT
+    a left turn: TURN_LEFT
+    a left: TURN_LEFT
+    left turn: TURN_LEFT
+    take a right: TURN_RIGHT
+    hang a right: TURN_RIGHT
+    make a right: TURN_RIGHT
+    hook a right: TURN_RIGHT
+    make a right turn: TURN_RIGHT
+    take a right turn: TURN_RIGHT
+    do a right turn: TURN_RIGHT
+    a right turn: TURN_RIGHT
+    a right: TURN_RIGHT
+    right turn: TURN_RIGHT
+    about face: [TURN_LEFT, TURN_LEFT]
+    u turn: [TURN_LEFT, TURN_LEFT]
+    uturn: [TURN_LEFT, TURN_LEFT]
+    do a u turn: [TURN_LEFT, TURN_LEFT]
+    make a u turn: [TURN_LEFT, TURN_LEFT]
+    face the other way: [TURN_LEFT, TURN_LEFT]
+    half turn: [TURN_LEFT, TURN_LEFT]
+    a half turn: [TURN_LEFT, TURN_LEFT]
+    do a half turn: [TURN_LEFT, TURN_LEFT]
+    half a turn: [TURN_LEFT, TURN_LEFT]
+    full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    do a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    do a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+  # Units of walking: "two steps" walks forward when no verb says otherwise.
+  step_unit: {steps: MOVE_FORWARD, paces: MOVE_FORWARD, strides: MOVE_FORWARD,
+              more steps: MOVE_FORWARD}
+  one_step: {a step: MOVE_FORWARD, one step: MOVE_FORWARD, a single step: MOVE_FORWARD,
+             a pace: MOVE_FORWARD, one pace: MOVE_FORWARD, another step: MOVE_FORWARD,
+             one more step: MOVE_FORWARD}
+  # A manner the robot keeps anyway (closed: speed and persistence are vetoed elsewhere).
+  manner: [slowly, carefully, gently, slow, gentle, careful, softly, calmly, nicely, properly,
+           safely, steadily, smoothly]
+  # How much: fillers that ask for one step, no more.
+  amount: [a little, a little bit, a bit, a tad, a little more, a bit more, just a bit,
+           just a little, a tiny bit, a tiny little bit, a small step]
+
+  # --- postures, gestures, stop ---------------------------------------------------------------
+  posture:
+    sit: SIT
+    sits: SIT
+    sitting: SIT
+    sit down: SIT
+    sitting down: SIT
+    sit back down: SIT
+    sit up: SIT
+    sit still: SIT
+    sit yourself down: SIT
+    take a seat: SIT
+    have a seat: SIT
+    grab a seat: SIT
+    be seated: SIT
+    seat yourself: SIT
+    stay seated: SIT
+    stay sitting: SIT
+    stay down: SIT
+    sit tight: SIT
+    stand: STAND
+    stands: STAND
+    standing: STAND
+    stand up: STAND
+    standing up: STAND
+    stand back up: STAND
+    stand tall: STAND
+    stand up tall: STAND
+    stand up straight: STAND
+    stand upright: STAND
+    stand on all fours: STAND
+    get up: STAND
+    get back up: STAND
+    getting up: STAND
+    rise: STAND
+    rise up: STAND
+    arise: STAND
+    get on your feet: STAND
+    get back on your feet: STAND
+    get to your feet: STAND
+    on your feet: STAND
+    up on your feet: STAND
+    back on your feet: STAND
+    straighten up: STAND
+  gesture:
+    wave: WAVE
+    waves: WAVE
+    waving: WAVE
+    wave hello: WAVE
+    wave hi: WAVE
+    wave goodbye: WAVE
+    wave bye: WAVE
+    wave back: WAVE
+    say hello: WAVE
+    say hi: WAVE
+    say hey: WAVE
+    say howdy: WAVE
+    say hiya: WAVE
+    say goodbye: WAVE
+    say bye: WAVE
+    say good morning: WAVE
+    say good afternoon: WAVE
+    say good evening: WAVE
+    say good night: WAVE
+    say goodnight: WAVE
+    greet: WAVE
+    give a wave: WAVE
+    give me a wave: WAVE
+    give us a wave: WAVE
+    give them a wave: WAVE
+    a wave: WAVE
+    the wave: WAVE
+    wave your paw: WAVE
+    wave a paw: WAVE
+    wave your hand: WAVE
+    wave your left paw: WAVE
+    wave your right paw: WAVE
+    wave your front paw: WAVE
+    wave with your paw: WAVE
+  # Whom a gesture is for (closed: people words only; never the target of a motion).
+  recipient: [me, us, them, him, her, everyone, everybody, all, yall, you all, the kids, the children,
+              the kid, the child, the baby, the camera, the guests, the class, the audience,
+              the room, my friend, my friends, our guests, grandma, grandpa, mom, dad, mum,
+              my mom, my dad, my grandma, my grandpa, the teacher, the students, the people,
+              the crowd, the team, daddy, mommy, granny, nana, my sister, my brother, your fans,
+              everyone here, folks]
+  stop:
+    stop: STOP
+    halt: STOP
+    freeze: STOP
+    hold still: STOP
+    hold it: STOP
+    hold your position: STOP
+    hold position: STOP
+    stay: STOP
+    stay still: STOP
+    stay put: STOP
+    stay there: STOP
+    stay here: STOP
+    stand still: STOP
+    keep still: STOP
+    be still: STOP
+    whoa: STOP
+    woah: STOP
+    enough: STOP
+    thats enough: STOP
+    quit it: STOP
+    cease: STOP
+    pause: STOP
+    emergency stop: STOP
+    e stop: STOP
+    estop: STOP
+    stop right there: STOP
+    stop it: STOP
+    stop that: STOP
+    take a break: STOP
+  # "stop moving", "stop turning": a stop, the motion named is what stops.
+  stop_ing: [moving, walking, turning, spinning, rotating, going, waving, running, marching,
+             that, everything, now]
+
+  # --- counts ---------------------------------------------------------------------------------
+  count_word: {one: 1, two: 2, three: 3, four: 4, five: 5, six: 6, seven: 7, eight: 8, nine: 9,
+               ten: 10, eleven: 11, twelve: 12, twenty: 20, a couple of: 2, a couple: 2,
+               couple of: 2, a pair of: 2, a few: 3, few: 3, a dozen: 12, zero: 0}
+  # Speech recognisers write these for a count; they count only before a unit.
+  count_homophone: {to: 2, too: 2, for: 4, won: 1}
+  count_adverb: {once: 1, twice: 2, thrice: 3, one time: 1, a single time: 1, double: 2}
+  times_unit: [times, time, x, reps, repetitions, rounds]
+
+  # --- joining clauses: each emits how the next clause relates to what came before -------------
+  join_word:
+    ",": comma
+    ";": comma
+    ":": comma
+    and: and
+    plus: and
+    also: and
+    as well as: and
+    then: then
+    after that: then
+    afterwards: then
+    afterward: then
+    next: then
+    next up: then
+    finally: then
+    lastly: then
+    last: then
+    followed by: then
+    after which: then
+    once done: then
+    when done: then
+    when youre done: then
+    when you are done: then
+    once youre done: then
+    once you are done: then
+    first: then
+    first of all: then
+    to start: then
+    to begin: then
+    start by: then
+    begin by: then
+    second: then
+    secondly: then
+    third: then
+    thirdly: then
+    so: then
+    now: then
+    but: but
+    but then: but
+    however: but
+    after: after
+    after you: after
+    right after: after
+    once you: after
+    before: before
+    before you: before
+    right before: before
+    before that: prev
+    but first: prev
+    but before that: prev
+    first though: prev
+    or: or
+    or else: or
+    ".": sentence
+    "?": question
+
+  # How a first clause may be introduced ("Before you sit, wave.").
+  lead_join: {before: before, before you: before, right before: before, after: then,
+              after you: then, once you: then, first: then, first of all: then, to start: then,
+              to begin: then, start by: then, begin by: then}
+
+  # --- the frame: politeness, greetings, the robot addressed -----------------------------------
+  # The robot's name and ways to address it: only at the very start or end of an utterance.
+  vocative: ["\U0001F436", "\U0001F415", "\U0001F43E", pupper, puppy, pup, doggy, doggo, doggie, robot, robo, buddy, pal, mate, boy, girl,
+             friend, good boy, good girl, little guy, little one, my friend, sweetie, champ, fella,
+             little buddy, dude, mister, sir, pupper bot, my little pupper]
+  greeting: [hello, hi, hey, howdy, hiya, greetings, good morning, good afternoon, good evening,
+             hey there, hi there, hello there, yo, heya, morning, evening, afternoon]
+  # Said before a request: "Could you possibly sit?"
+  polite: [please, pls, plz, kindly, can you, could you, would you, will you, wont you, can u,
+           could u, would u, would you please, could you please, can you please, will you please,
+           would you mind, do you mind, would you be so kind as to, would you kindly,
+           be so kind as to, i want you to, id like you to, i would like you to, i need you to,
+           i wish you would, you should, you need to, you can, you could, you may, try to,
+           try and, lets, let us, go ahead and, how about, how about you, what about,
+           why dont you, why not, are you able to, is it possible to, is it possible for you to,
+           if you can, if you could, make sure to, make sure you, be sure to, remember to,
+           dont forget to, do not forget to, show me, let me see you, i want to see you,
+           could you possibly, can you possibly, could you maybe, can you maybe, maybe, just,
+           now, go on and, would you like to, do you want to, id love it if you would,
+           i would love it if you would, id love for you to, please could you, please can you,
+           please would you, quickly go and, go and, come on and, ok now, okay now, and now,
+           could you just, can you just, would you just, also, then, time to, its time to,
+           i think you should, could i ask you to, can i ask you to, may i ask you to,
+           i would appreciate it if you would, id appreciate it if you would, be a dear and,
+           be a good boy and, be a good girl and, be a good dog and, would you care to,
+           feel free to, you may now, would it be possible to, if you would, gently, slowly,
+           carefully, sorry to bother you but, ready to, get ready to, give me, show us, lets see]
+  # Said before the first clause only.
+  opener: [ok, okay, okey, alright, all right, so, well, now, oh, hmm, sorry to bother you,
+           excuse me, if you dont mind, if you would, when youre ready, when you are ready,
+           if possible, pardon me, sorry, please, "yes", yeah, thank you, thanks, good job, great,
+           nice, cool, come on, right then, okay then, ok then, hey you, listen, alright then,
+           so now, like, lets go, here we go]
+  # Said after the last clause only.
+  closer: [please, thanks, thank you, thank you so much, thanks a lot, many thanks, for me,
+           if you dont mind, if you can, if you could, if possible, when youre ready,
+           when you are ready, that would be great, that would be lovely, that would be nice,
+           would you, could you, will you, ok, okay, now, right now, right away, at once,
+           please and thank you, if you would, good boy, good girl, good dog, good job,
+           that is all, thats all, thats it, nothing else, as well, too, for us, for everyone,
+           would you please, when you can, whenever youre ready, if you please, then,
+           again, one more time, once more, one at a time, in a row, in succession, "yes",
+           thank you very much, cheers, ta, much appreciated, i appreciate it,
+           "\U0001F64F", "\U0001F60A", "\U0001F642", "\U0001F44D", "\u2764", "\U0001F44B"]
+
+  # --- references, corrections, refusals --------------------------------------------------------
+  again: [again, one more time, once more, once again, one more, another time, same again,
+          encore, do it again, do that again, do this again, repeat, repeat it, repeat that,
+          repeat this, do the same, do the same thing, do the same again, and again,
+          the same thing again, the same again, do it one more time, do that one more time,
+          do it once more, do that once more, one more time please]
+  reference: [do it, do that, do this, do the same, do the same thing, repeat, repeat it,
+              repeat that, repeat this, repeats, the same thing, the same]
+  undo: [i mean, i meant, no wait, wait no, wait, "no", nope, nah, scratch that, correction, oops,
+         actually, actually no, no actually, on second thought, on second thoughts,
+         change of plan, or rather, rather, no i mean, sorry i mean, sorry, my mistake, my bad,
+         wait a second, hold on, hang on, let me rephrase, i take that back, strike that,
+         instead]
+  cancel: [never mind, nevermind, nvm, cancel, cancel that, cancel it, cancel everything,
+           forget it, forget that, forget about it, disregard that, scrap that, scratch everything,
+           actually never mind, undo, never mind that, never mind all that, never mind everything,
+           forget all that, cancel all that, scratch all that, forget everything i said,
+           no never mind, oh never mind]
+  negation: [dont, do not, not, never, no need to, you dont have to, you dont need to,
+             instead of, rather than, forget, forget about, skip, avoid, no more, shouldnt,
+             should not, stop trying to, please dont, please do not, dont you, dont you dare]
+  # Filled at load: the phrases of commands a config adds (LIE_DOWN's "lie down") ...
+  configured: {filled_at_load: "the phrases of the config's own commands (CommandConfig)"}
+  # ... and the tricks and skills the robot does not have (a refusal said completely).
+  trick: {filled_at_load: "the rule vocabulary's unsupported tricks and navigation"}
+
+rules:
+  count: "({number:count} [<times>] | ({count_word:count} | {count_homophone:count}) <times> | {count_adverb:count}) [in a row]"
+  times: "{times_unit}"
+  steps: "(({number:count} | {count_word:count} | {count_homophone:count}) {step_unit:default} | {one_step:default})"
+  motion_amount: "(<count> | <steps> | {amount})"
+  tail: "({manner} | {amount} | for me | now | right now | right away | please | instead | too | as well | again | at once | in a row | one more time | with me | here)"
+  clause_tail: "[<tail> [<tail>]]"
+  polite: "{polite} [{polite}]"
+
+intents:
+  # A motion clause has a verb, a direction, a count and a manner: NO target slot.
+  motion:
+    - "{walk_verb:default} [{move_direction:commands}] [<motion_amount>] [{move_direction:commands}] [{manner}]"
+    - "{move_verb} {move_direction:commands} [<motion_amount>] [{manner}]"
+    - "{move_verb} <motion_amount> {move_direction:commands} [{manner}]"
+    - "{walk_verb:default} <motion_amount> [{move_direction:commands}] [{manner}]"
+    - "take <steps> [{move_direction:commands}] [{manner}]"
+    - "<steps> [{move_direction:commands}] [{manner}]"
+    - "{motion_phrase:commands} [<motion_amount>] [{manner}]"
+  turn:
+    - "{turn_verb} {turn_direction:commands} [<count>] [{manner}]"
+    - "{turn_verb} <count> {turn_direction:commands} [{manner}]"
+    - "(make | take | do) ({count_word:count} | {number:count}) (left | right) turns"
+  direction:
+    - "{bare_direction:commands} [<count>]"
+  posture:
+    - "{posture:commands} [<count>]"
+    - "(go | come on and) {posture:commands}"
+  gesture:
+    - "{gesture:commands} [(to | at) {recipient}] [<count>]"
+    - "{gesture:commands} {recipient} [<count>]"
+    - "(give | show) [me | us | them | everyone] ({count_word:count} | {number:count}) {gesture:commands}"
+  stop:
+    - "{stop:commands}"
+    - "{stop:commands} {stop_ing} [{move_direction}]"
+  configured:
+    - "{configured:commands} [<count>]"
+  # "again", "do it again": the previous step once more.
+  again:
+    - "{again}"
+  # "do that twice", "repeat it 3 times": the previous step that many times in all.
+  repeat:
+    - "{reference} <count>"
+    - "(repeat | do) <count>"
+  # "two more times": that many more.
+  more:
+    - "({count_word:count} | {number:count}) more [<times>]"
+    - "({count_word:count} | {number:count}) more steps"
+  # "make that three times": a new count for the previous step.
+  recount:
+    - "(make | change) (that | it) [to] (<count> | {count_word:count} | {number:count} | <steps>)"
+    - "(make it | make that | instead make it) (<count> | {count_word:count} | {number:count})"
+  # A count on its own ("wave. twice.", "Twice, wave."): it counts its neighbour.
+  count:
+    - "<count>"
+  undo:
+    - "{undo}"
+  cancel:
+    - "{cancel}"
+  # "don't go anywhere", "do not move": nothing to do, said completely.
+  stay:
+    - "{negation} ({move_verb} | {walk_verb} | {turn_verb}) [anywhere | at all]"
+    - "{negation} do anything"
+  greet:
+    - "{greeting} [{vocative}]"
+  unsupported:
+    - "[do | perform | try | show me] [a | an | some | the | your] {trick} [<count>]"
+
+utterance:
+  start: "[{greeting} [,]] [{vocative} [,|.]] [{opener} [,]] [{opener} [,]] [{lead_join:join} [,]]"
+  clause: "[<polite>] [{negation:neg}] [<polite>] <body> <clause_tail>"
+  join: "[{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]]"
+  end: "[[,] {closer} [[,] {closer}]] [[,] {vocative}] [{closer}] [. | ?] [. | ?]"

@@ -1,0 +1,214 @@
+"""Matching tokens against the command grammar: one automaton, one linear pass.
+
+:func:`compile_grammar` turns a :class:`~.grammar.Grammar` into a nondeterministic automaton over
+normalised tokens (Thompson's construction: rules are expanded in place, a list becomes a trie
+of its phrases, the utterance's clause loop is the one cycle). Edges emit ``(slot, value)`` pairs,
+so an accepting path carries what the utterance said: ``("kind", "motion")``, ``("commands",
+("TURN_LEFT",))``, ``("count", 2)``, ``("join", "then")``...
+
+:meth:`Automaton.match` simulates it with a set of (state, emissions so far) pairs, so the work
+is linear in the number of tokens; the step from a state on a token (through its epsilon closure)
+is computed the first time it is needed and cached. A derivation is the emissions of one
+accepting path. When no path survives a token, that token is what the grammar could not place:
+the match records it and goes on as if it were not there, so that every such token is named.
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+from .grammar import (BODY_RULE, NUMBER_LIST, Alt, Grammar, Node, Opt, Ref, Seq, Slot, Word,
+                      number_value)
+
+__all__ = ["Automaton", "Match", "compile_grammar", "MAX_PATHS", "CLAUSE"]
+
+CLAUSE = "clause"  # the emission that starts each clause (its slots follow, "kind" among them)
+MAX_PATHS = 512  # live (state, emissions) pairs: more means a pathological input; fail closed
+_NUMBER = "#number"  # the edge label of the built-in {number} list
+_NUMBER_VALUE = object()  # an emission value filled with the matched number at run time
+
+Emission = tuple[str, object]
+
+
+@dataclass(frozen=True)
+class Match:
+    """The result of matching a whole utterance.
+
+    ``derivations``: the distinct emission sequences of the accepting paths (empty: the utterance
+    does not derive). ``unplaced``: the tokens no path could take, in order (empty when the
+    whole utterance was read). ``gave_up``: too many live paths, nothing is claimed.
+    """
+
+    derivations: tuple[tuple[Emission, ...], ...]
+    unplaced: tuple[str, ...] = ()
+    gave_up: bool = False
+
+    @property
+    def derives(self) -> bool:
+        return bool(self.derivations) and not self.unplaced and not self.gave_up
+
+
+class _Builder:
+    def __init__(self, rules, lists):
+        self.rules, self.lists = rules, lists
+        self.eps: list[list[tuple[int, tuple[Emission, ...]]]] = []
+        self.tok: list[dict[str, list[tuple[int, tuple[Emission, ...]]]]] = []
+
+    def new(self) -> int:
+        self.eps.append([])
+        self.tok.append({})
+        return len(self.eps) - 1
+
+    def epsilon(self, a: int, b: int, emits: tuple[Emission, ...] = ()) -> None:
+        self.eps[a].append((b, emits))
+
+    def build(self, node: Node, start: int) -> int:
+        """Add ``node`` from ``start``; return its end state."""
+        if isinstance(node, _Mark):
+            end = self.new()
+            self.epsilon(start, end, (("kind", node.kind),))
+            return end
+        if isinstance(node, Word):
+            end = self.new()
+            self.tok[start].setdefault(node.text, []).append((end, ()))
+            return end
+        if isinstance(node, Seq):
+            for item in node.items:
+                start = self.build(item, start)
+            return start
+        if isinstance(node, Alt):
+            end = self.new()
+            for option in node.options:
+                begin = self.new()
+                self.epsilon(start, begin)
+                self.epsilon(self.build(option, begin), end)
+            return end
+        if isinstance(node, Opt):
+            end = self.build(node.item, start)
+            skip = self.new()
+            self.epsilon(start, skip)
+            self.epsilon(end, skip)
+            return skip
+        if isinstance(node, Ref):
+            return self.build(self.rules[node.name], start)
+        if isinstance(node, Slot):
+            return self.slot(node, start)
+        raise TypeError(f"not a template node: {node!r}")
+
+    def slot(self, node: Slot, start: int) -> int:
+        end = self.new()
+        if node.list_name == NUMBER_LIST:
+            self.tok[start].setdefault(_NUMBER, []).append((end, ((node.slot, _NUMBER_VALUE),)))
+            return end
+        trie: dict[tuple[int, str], int] = {}
+        for phrase, value in self.lists[node.list_name].items():
+            state = start
+            for word in phrase:
+                nxt = trie.get((state, word))
+                if nxt is None:
+                    nxt = trie[(state, word)] = self.new()
+                    self.tok[state].setdefault(word, []).append((nxt, ()))
+                state = nxt
+            self.epsilon(state, end, ((node.slot, value),))
+        return end
+
+
+class Automaton:
+    """The compiled grammar. Thread-safe; each state's steps are computed once, on first use."""
+
+    def __init__(self, grammar: Grammar):
+        # <body> (used by <clause>) is any intent's template, marked by the intent's name.
+        rules = dict(grammar.rules)
+        for kind, nodes in grammar.intents.items():
+            rules[f"intent:{kind}"] = Seq((_Mark(kind), Alt(nodes)))
+        rules[BODY_RULE] = Alt(tuple(Ref(f"intent:{kind}") for kind in grammar.intents))
+        b = _Builder(rules, grammar.lists)
+        self.start = b.new()
+        begin = b.build(rules["start"], self.start)
+        clause_start, clause_marked = b.new(), b.new()
+        b.epsilon(begin, clause_start)
+        b.epsilon(clause_start, clause_marked, ((CLAUSE, None),))  # a clause starts here
+        clause_end = b.build(rules["clause"], clause_marked)
+        joined = b.build(rules["join"], clause_end)
+        b.epsilon(joined, clause_start)
+        self.final = b.build(rules["end"], clause_end)
+        self._eps, self._tok = b.eps, b.tok
+        self.states = len(self._eps)
+        self._steps: dict[int, dict[str, tuple[tuple[int, tuple[Emission, ...]], ...]]] = {}
+        self._finals: dict[int, tuple[tuple[Emission, ...], ...]] = {}
+        self._lock = threading.Lock()
+
+    # -- running --------------------------------------------------------------------------------
+    def _closure(self, state: int) -> list[tuple[int, tuple[Emission, ...]]]:
+        found: list[tuple[int, tuple[Emission, ...]]] = []
+        seen: set[tuple[int, tuple[Emission, ...]]] = set()
+        stack = [(state, (), frozenset({state}))]
+        while stack:
+            s, emits, path = stack.pop()
+            if (s, emits) in seen:
+                continue
+            seen.add((s, emits))
+            found.append((s, emits))
+            for nxt, more in self._eps[s]:
+                if nxt not in path:
+                    stack.append((nxt, emits + more, path | {nxt}))
+        return found
+
+    def _step(self, state: int) -> dict[str, tuple[tuple[int, tuple[Emission, ...]], ...]]:
+        steps = self._steps.get(state)
+        if steps is None:
+            merged: dict[str, list[tuple[int, tuple[Emission, ...]]]] = {}
+            finals: list[tuple[Emission, ...]] = []
+            for s, emits in self._closure(state):
+                if s == self.final:
+                    finals.append(emits)
+                for token, edges in self._tok[s].items():
+                    bucket = merged.setdefault(token, [])
+                    bucket.extend((nxt, emits + more) for nxt, more in edges)
+            steps = {token: tuple(dict.fromkeys(edges)) for token, edges in merged.items()}
+            with self._lock:
+                self._finals[state] = tuple(dict.fromkeys(finals))
+                self._steps[state] = steps
+        return steps
+
+    def match(self, tokens: list[str] | tuple[str, ...]) -> Match:
+        live: dict[tuple[int, tuple[Emission, ...]], None] = {(self.start, ()): None}
+        unplaced: list[str] = []
+        for token in tokens:
+            number = number_value(token)
+            label = _NUMBER if number is not None else token
+            nxt: dict[tuple[int, tuple[Emission, ...]], None] = {}
+            for state, emits in live:
+                for target, more in self._step(state).get(label, ()):
+                    if number is not None:
+                        more = tuple((k, number if v is _NUMBER_VALUE else v) for k, v in more)
+                    nxt[(target, emits + more)] = None
+            if len(nxt) > MAX_PATHS:
+                return Match((), tuple(unplaced), gave_up=True)
+            if nxt:
+                live = nxt
+            else:
+                unplaced.append(token)  # read on as if it were not there, to name every such word
+        derivations: dict[tuple[Emission, ...], None] = {}
+        for state, emits in live:
+            self._step(state)
+            for tail in self._finals[state]:
+                derivations[emits + tail] = None
+        return Match(tuple(derivations), tuple(unplaced))
+
+
+@dataclass(frozen=True)
+class _Mark:
+    """An epsilon edge that emits ``("kind", name)``: where an intent's clause starts."""
+
+    kind: str
+
+
+def compile_grammar(grammar: Grammar) -> Automaton:
+    """The automaton for ``grammar``, compiled once per grammar object and cached on it."""
+    automaton = grammar._cache.get("automaton")
+    if automaton is None:
+        automaton = grammar._cache.setdefault("automaton", Automaton(grammar))
+    return automaton
+

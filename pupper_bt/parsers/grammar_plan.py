@@ -1,0 +1,200 @@
+"""What a grammar derivation asks for: its emissions read into a plan, the second reader.
+
+:mod:`.grammar_match` gives, for an utterance that derives, the emissions of each accepting path:
+``("join", "then")``, ``("kind", "motion")``, ``("commands", ("TURN_LEFT",))``, ``("count", 2)``...
+:func:`plan_of` reads one derivation into the commands it asks for, clause by clause, with the
+meaning of each intent of ``grammar.yaml``:
+
+- a command intent (motion, turn, direction, posture, gesture, stop, configured) is a step: its
+  ``commands`` slot (or, when no direction was said, its verb's ``default``) times its counts;
+- ``again`` adds one repetition to the previous step, ``repeat`` makes it happen N times in all,
+  ``more`` adds N, ``recount`` gives it a new count, ``count`` counts its neighbour ("Twice, wave",
+  "wave. twice");
+- ``undo`` ("I mean", "no", "scratch that") takes back the previous step (a count right after it
+  recounts the step taken back), ``cancel`` ("never mind") everything said before;
+- a clause with a ``neg`` slot, and ``stay`` ("don't go anywhere"), ask for nothing;
+- joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
+  ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
+  sentence's steps; ``or`` offers a choice (refused) unless a negation carries over it;
+- ``greet`` waves only when nothing else was asked; ``unsupported`` refuses the whole request.
+
+This reader is deliberately separate from the rule reader (:mod:`.rules`): the reading is verified
+only when the two agree.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from math import prod
+
+__all__ = ["GrammarPlan", "plan_of", "clause_count", "COMMAND_INTENTS"]
+
+COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
+                             "configured"})
+_SENTENCE = frozenset({"sentence", "question"})
+
+
+@dataclass(frozen=True)
+class GrammarPlan:
+    """The commands a derivation asks for, or why it asks for none (``refusal``): "unsupported",
+    "ambiguous", "cancelled", "negated" or "nothing"."""
+
+    commands: tuple[str, ...]
+    refusal: str | None = None
+
+
+@dataclass
+class _Clause:
+    joins: list[str] = field(default_factory=list)
+    kind: str = ""
+    slots: list[tuple[str, object]] = field(default_factory=list)
+
+    def last(self, name: str):
+        return next((v for k, v in reversed(self.slots) if k == name), None)
+
+    def has(self, name: str) -> bool:
+        return any(k == name for k, _ in self.slots)
+
+    def count(self) -> int:
+        return prod(int(v) for k, v in self.slots if k == "count")  # type: ignore[arg-type]
+
+
+@dataclass(eq=False)  # identity matters: an undo takes back *that* step
+class _Step:
+    once: tuple[str, ...]
+    mult: int = 1
+    repeat: int = 1
+    extra: int = 0
+
+    def expand(self) -> list[str]:
+        return list(self.once) * self.mult * (self.repeat + self.extra)
+
+
+def _clauses(emissions) -> list[_Clause]:
+    clauses: list[_Clause] = []
+    pending: list[str] = []
+    for key, value in emissions:
+        if key == "join":
+            pending.append(str(value))
+        elif key == "clause":
+            clauses.append(_Clause(joins=pending))
+            pending = []
+        elif key == "kind":
+            clauses[-1].kind = str(value)
+        elif clauses:
+            clauses[-1].slots.append((key, value))
+    return clauses
+
+
+def clause_count(emissions) -> int:
+    """How many clauses a derivation has (the reading with the fewest is preferred)."""
+    return sum(1 for key, _ in emissions if key == "clause")
+
+
+def _as_commands(value) -> tuple[str, ...]:
+    if value is None:
+        return ()
+    return (value,) if isinstance(value, str) else tuple(value)
+
+
+def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
+    """The plan one derivation asks for (commands in order, counts expanded up to ``limit``)."""
+    steps: list[_Step] = []
+    flags = dict.fromkeys(("negated", "cancelled", "greet", "unsupported", "ambiguous"), False)
+    start, held, chain = 0, None, None
+    last: _Step | None = None
+    undone: tuple[int | None, _Step] | None = None
+    lead, negated_before = 1, False
+    for clause in _clauses(emissions):
+        if any(j in _SENTENCE for j in clause.joins):
+            if held is not None:
+                steps.append(held)
+            start, held, chain = len(steps), None, None
+        intro = next((j for j in reversed(clause.joins) if j not in _SENTENCE), "start")
+        kind = clause.kind
+        inherited = negated_before and intro in ("and", "or") and kind == "direction"
+        if clause.has("neg") or kind == "stay" or inherited:
+            flags["negated"] = True
+            negated_before = True
+            continue
+        negated_before = False
+        if kind in COMMAND_INTENTS:
+            once = _as_commands(clause.last("commands")) or _as_commands(clause.last("default"))
+            count = clause.count()
+            if count == 0:
+                flags["negated"] = True  # "wave zero times" asks for nothing
+                continue
+            if intro == "or":
+                flags["ambiguous"] = True
+            step = _Step(once, mult=min(count, limit), repeat=lead)
+            lead, undone = 1, None
+            if intro not in ("prev", "and", "comma", "then"):
+                chain = None
+            if intro == "after" and len(steps) > start:
+                steps.insert(len(steps) - 1, step)
+            elif intro == "prev" and steps:
+                chain = start if len(steps) > start else len(steps) - 1
+                steps.insert(chain, step)
+                chain += 1
+            elif chain is not None and intro in ("and", "comma", "then"):
+                steps.insert(chain, step)
+                chain += 1
+            elif intro == "before" and len(steps) == start and held is None:
+                held = step
+            else:
+                steps.append(step)
+            last = step
+        elif kind == "greet":
+            flags["greet"] = True
+        elif kind == "unsupported":
+            flags["unsupported"] = True
+        elif kind == "cancel":
+            steps, held, last, start, chain, undone = [], None, None, 0, None, None
+            flags["cancelled"] = True
+        elif kind == "undo":
+            if last is not None:
+                if last is held:
+                    held, undone = None, (None, last)
+                else:
+                    where = len(steps) - 1 if steps and steps[-1] is last else steps.index(last)
+                    undone = (where, steps.pop(where))
+                start, last = min(start, len(steps)), None
+        elif kind in ("count", "recount") and last is None and undone is not None:
+            where, step = undone  # "turn left twice, no, three times"
+            _recount(step, clause.count())
+            if where is None:
+                held = step
+            else:
+                steps.insert(min(where, len(steps)), step)
+            last, undone = step, None
+        elif kind == "count" and last is None:
+            lead = clause.count()  # "Twice, wave."
+        elif last is None:
+            continue  # a reference with nothing before it refers to nothing
+        elif kind in ("count", "repeat"):
+            last.repeat = clause.count()
+        elif kind == "again":
+            last.extra += 1
+        elif kind == "more":
+            last.extra += clause.count()
+        elif kind == "recount":
+            _recount(last, clause.count())
+    if held is not None:
+        steps.append(held)
+    if flags["unsupported"]:
+        return GrammarPlan((), "unsupported")
+    if flags["ambiguous"]:
+        return GrammarPlan((), "ambiguous")
+    commands = tuple(c for step in steps for c in step.expand()[:limit])[:limit]
+    if not commands and flags["greet"]:
+        commands = ("WAVE",)
+    if commands:
+        return GrammarPlan(commands)
+    for flag in ("cancelled", "negated"):
+        if flags[flag]:
+            return GrammarPlan((), flag)
+    return GrammarPlan((), "nothing")
+
+
+def _recount(step: _Step, count: int) -> None:
+    step.mult, step.repeat, step.extra = 1, count, 0
