@@ -39,8 +39,7 @@ lists:
     start walking: MOVE_FORWARD
     get walking: MOVE_FORWARD
   # Verbs of moving that need a direction ("move" alone is ambiguous).
-  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it,
-              come]
+  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it]
   turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
               veer, bank, steer, twist, swing]
   # Where a walking or moving verb goes.
@@ -167,6 +166,14 @@ lists:
     do a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     do a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    complete turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    a circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    in a circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    all the way around: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    left turns: TURN_LEFT
+    right turns: TURN_RIGHT
     a full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
   # Units of walking: "two steps" walks forward when no verb says otherwise.
   step_unit: {steps: MOVE_FORWARD, paces: MOVE_FORWARD, strides: MOVE_FORWARD,
@@ -188,6 +195,9 @@ lists:
     sitting: SIT
     sit down: SIT
     sitting down: SIT
+    sits down: SIT
+    sat: SIT
+    sat down: SIT
     sit back down: SIT
     sit up: SIT
     sit still: SIT
@@ -206,6 +216,10 @@ lists:
     standing: STAND
     stand up: STAND
     standing up: STAND
+    stands up: STAND
+    stood: STAND
+    stood up: STAND
+    gets up: STAND
     stand back up: STAND
     stand tall: STAND
     stand up tall: STAND
@@ -229,6 +243,11 @@ lists:
     wave: WAVE
     waves: WAVE
     waving: WAVE
+    waved: WAVE
+    greets: WAVE
+    greeting: WAVE
+    greeted: WAVE
+    say hello to: WAVE
     wave hello: WAVE
     wave hi: WAVE
     wave goodbye: WAVE
@@ -269,7 +288,10 @@ lists:
               everyone here, folks]
   stop:
     stop: STOP
+    stops: STOP
+    stopped: STOP
     halt: STOP
+    halts: STOP
     freeze: STOP
     hold still: STOP
     hold it: STOP
@@ -378,7 +400,8 @@ lists:
              friend, good boy, good girl, little guy, little one, my friend, sweetie, champ, fella,
              little buddy, dude, mister, sir, pupper bot, my little pupper]
   greeting: [hello, hi, hey, howdy, hiya, greetings, good morning, good afternoon, good evening,
-             hey there, hi there, hello there, yo, heya, morning, evening, afternoon]
+             hey there, hi there, hello there, yo, heya, morning, evening, afternoon, goodbye, bye,
+             bye bye, see you, see ya, farewell, good night, goodnight, cheers]
   # Said before a request: "Could you possibly sit?"
   polite: [please, pls, plz, kindly, can you, could you, would you, will you, wont you, can u,
            could u, would u, would you please, could you please, can you please, will you please,
@@ -403,7 +426,7 @@ lists:
   opener: [ok, okay, okey, alright, all right, so, well, now, oh, hmm, sorry to bother you,
            excuse me, if you dont mind, if you would, when youre ready, when you are ready,
            if possible, pardon me, sorry, please, "yes", yeah, thank you, thanks, good job, great,
-           nice, cool, come on, right then, okay then, ok then, hey you, listen, alright then,
+           nice, cool, come on, okay then, ok then, hey you, listen, alright then,
            so now, like, lets go, here we go]
   # Said after the last clause only.
   closer: [please, thanks, thank you, thank you so much, thanks a lot, many thanks, for me,
@@ -451,6 +474,7 @@ rules:
   tail: "({manner} | {amount} | for me | now | right now | right away | please | instead | too | as well | again | at once | in a row | one more time | with me | here)"
   clause_tail: "[<tail> [<tail>]]"
   polite: "{polite} [{polite}]"
+  lead: "({greeting} | {vocative} | {opener}) [, | .]"
 
 intents:
   # A motion clause has a verb, a direction, a count and a manner: NO target slot.
@@ -512,7 +536,7 @@ intents:
     - "[do | perform | try | show me] [a | an | some | the | your] {trick} [<count>]"
 
 utterance:
-  start: "[{greeting} [,]] [{vocative} [,|.]] [{opener} [,]] [{opener} [,]] [{lead_join:join} [,]]"
+  start: "[,] [<lead> [<lead> [<lead>]]] [{lead_join:join} [,]]"
   clause: "[<polite>] [{negation:neg}] [<polite>] <body> <clause_tail>"
   join: "[{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]]"
   end: "[[,] {closer} [[,] {closer}]] [[,] {vocative}] [{closer}] [. | ?] [. | ?]"

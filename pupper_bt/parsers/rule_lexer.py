@@ -131,6 +131,11 @@ _COMMAND_WORDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in item
                            if len(p) == 1 and e.kind in (V.ACT, V.DIR, V.GREET))
 
 
+# "s", "m": a unit only right after a number ("5 s"); elsewhere "s- sit" is a stutter's fragment.
+_UNITS_AFTER_NUMBER = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
+                                if len(p) == 1 and e.kind == V.MEASURE and e.value == "after_num")
+
+
 def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[str, str]]:
     """Speech-recogniser repairs on the tokens: (tokens, {heard: read}) for the record.
 
@@ -154,7 +159,9 @@ def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[s
             changed[f"{tok} {tok}"] = tok
             continue
         if tok.isalpha() and len(tok) <= 2 and nxt.isalpha() and len(nxt) > len(tok) \
-                and nxt.startswith(tok) and tok not in V.LEXICON and tok not in V.HARMLESS:
+                and nxt.startswith(tok) and tok not in V.HARMLESS and (
+                    tok not in V.LEXICON or tok in _UNITS_AFTER_NUMBER
+                    and not (out and out[-1].isdigit())):
             changed[f"{tok} {nxt}"] = nxt
             continue
         if tok in _RIGHT_HOMOPHONES and (not out and (nxt in ("", ",", ".", "then", "and")) or out
