@@ -240,7 +240,7 @@ class RuleParser:
                 fixed[tokens[i]] = word
                 trial[i] = word
             reading = self._read(trial, fixed)
-            if reading.category in _VETOES or reading.verified and reading.refused:
+            if reading.refused and reading.category != UNKNOWN:
                 return result  # it may have said something refused ("dont", "turn"): no guess
             if reading.verified:
                 readings.setdefault(tuple(reading.names), (reading, fixed))
