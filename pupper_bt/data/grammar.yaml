@@ -19,6 +19,7 @@ lists:
   # Verbs of walking: forward unless a direction follows ("walk back").
   walk_verb:
     walk: MOVE_FORWARD
+    inch: MOVE_FORWARD
     walks: MOVE_FORWARD
     walking: MOVE_FORWARD
     march: MOVE_FORWARD
@@ -39,9 +40,10 @@ lists:
     start walking: MOVE_FORWARD
     get walking: MOVE_FORWARD
   # Verbs of moving that need a direction ("move" alone is ambiguous).
-  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it]
+  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it,
+              ease, edge]
   turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
-              veer, bank, steer, twist, swing]
+              veer, bank, steer, twist, swing, bear]
   # Where a walking or moving verb goes.
   move_direction:
     forward: MOVE_FORWARD
@@ -166,6 +168,14 @@ lists:
     do a full circle: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     do a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+    about turn: [TURN_LEFT, TURN_LEFT]
+    an about turn: [TURN_LEFT, TURN_LEFT]
+    do an about turn: [TURN_LEFT, TURN_LEFT]
+    one eighty: [TURN_LEFT, TURN_LEFT]
+    a one eighty: [TURN_LEFT, TURN_LEFT]
+    do a one eighty: [TURN_LEFT, TURN_LEFT]
+    back it up: MOVE_BACKWARD
+    put it in reverse: MOVE_BACKWARD
     full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     a full turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     complete turn: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
@@ -175,6 +185,9 @@ lists:
     left turns: TURN_LEFT
     right turns: TURN_RIGHT
     a full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
+  # Turns counted as nouns ("make two left turns").
+  turn_noun: {left turns: TURN_LEFT, right turns: TURN_RIGHT, left turn: TURN_LEFT,
+              right turn: TURN_RIGHT, lefts: TURN_LEFT, rights: TURN_RIGHT}
   # Units of walking: "two steps" walks forward when no verb says otherwise.
   step_unit: {steps: MOVE_FORWARD, paces: MOVE_FORWARD, strides: MOVE_FORWARD,
               more steps: MOVE_FORWARD}
@@ -211,6 +224,9 @@ lists:
     stay sitting: SIT
     stay down: SIT
     sit tight: SIT
+    plop down: SIT
+    park it: SIT
+    park your butt: SIT
     stand: STAND
     stands: STAND
     standing: STAND
@@ -226,6 +242,8 @@ lists:
     stand up straight: STAND
     stand upright: STAND
     stand on all fours: STAND
+    get up on your feet: STAND
+    rise and shine: STAND
     get up: STAND
     get back up: STAND
     getting up: STAND
@@ -319,6 +337,8 @@ lists:
     stop it: STOP
     stop that: STOP
     take a break: STOP
+    put the brakes on: STOP
+    cut it out: STOP
   # "stop moving", "stop turning": a stop, the motion named is what stops.
   stop_ing: [moving, walking, turning, spinning, rotating, going, waving, running, marching,
              that, everything, now]
@@ -390,7 +410,7 @@ lists:
     "?": question
 
   # How a first clause may be introduced ("Before you sit, wave.").
-  lead_join: {before: before, before you: before, right before: before, after: then,
+  lead_join: {next: then, then: then, before: before, before you: before, right before: before, after: then,
               after you: then, once you: then, first: then, first of all: then, to start: then,
               to begin: then, start by: then, begin by: then}
 
@@ -421,13 +441,25 @@ lists:
            i would appreciate it if you would, id appreciate it if you would, be a dear and,
            be a good boy and, be a good girl and, be a good dog and, would you care to,
            feel free to, you may now, would it be possible to, if you would, gently, slowly,
-           carefully, sorry to bother you but, ready to, get ready to, give me, show us, lets see]
+           carefully, sorry to bother you but, ready to, get ready to, give me, show us, lets see,
+           if you dont mind, if you wouldnt mind, do you think you could, do you think you can,
+           could i get you to, can i get you to, is it okay if you, is it ok if you,
+           id really appreciate it if you would, i would really appreciate it if you would,
+           id really like you to, i really want you to, i really need you to, mind,
+           i was wondering if you could, i wonder if you could, do me a favour and,
+           do me a favor and, would it be possible for you to, would you be able to,
+           could you be so kind as to, show me how you, show everyone how you, show us how you,
+           time for, it would be great if you, it would be nice if you, lets have you,
+           lets get you, pretty please]
   # Said before the first clause only.
   opener: [ok, okay, okey, alright, all right, so, well, now, oh, hmm, sorry to bother you,
            excuse me, if you dont mind, if you would, when youre ready, when you are ready,
            if possible, pardon me, sorry, please, "yes", yeah, thank you, thanks, good job, great,
            nice, cool, come on, okay then, ok then, hey you, listen, alright then,
-           so now, like, lets go, here we go]
+           so now, like, lets go, here we go, pretty please, when you get a chance,
+           whenever you get a chance, when you have a moment, whenever youre ready,
+           whenever you are ready, sorry to ask, sorry to ask but, sorry to bother you but,
+           you know what, lets try something, lets do this, ready, now then, and now]
   # Said after the last clause only.
   closer: [please, thanks, thank you, thank you so much, thanks a lot, many thanks, for me,
            if you dont mind, if you can, if you could, if possible, when youre ready,
@@ -473,8 +505,8 @@ rules:
   motion_amount: "(<count> | <steps> | {amount})"
   tail: "({manner} | {amount} | for me | now | right now | right away | please | instead | too | as well | again | at once | in a row | one more time | with me | here)"
   clause_tail: "[<tail> [<tail>]]"
-  polite: "{polite} [{polite}]"
-  lead: "({greeting} | {vocative} | {opener}) [, | .]"
+  polite: "{polite} [,] [{polite} [,]]"
+  lead: "({greeting} | {vocative} | {opener}) [, | . | ? | :]"
 
 intents:
   # A motion clause has a verb, a direction, a count and a manner: NO target slot.
@@ -489,7 +521,7 @@ intents:
   turn:
     - "{turn_verb} {turn_direction:commands} [<count>] [{manner}]"
     - "{turn_verb} <count> {turn_direction:commands} [{manner}]"
-    - "(make | take | do) ({count_word:count} | {number:count}) (left | right) turns"
+    - "[make | take | do] ({count_word:count} | {number:count}) {turn_noun:commands}"
   direction:
     - "{bare_direction:commands} [<count>]"
   posture:
@@ -498,7 +530,7 @@ intents:
   gesture:
     - "{gesture:commands} [(to | at) {recipient}] [<count>]"
     - "{gesture:commands} {recipient} [<count>]"
-    - "(give | show) [me | us | them | everyone] ({count_word:count} | {number:count}) {gesture:commands}"
+    - "[(give | show) [me | us | them | everyone]] ({count_word:count} | {number:count}) {gesture:commands}"
   stop:
     - "{stop:commands}"
     - "{stop:commands} {stop_ing} [{move_direction}]"
@@ -537,6 +569,6 @@ intents:
 
 utterance:
   start: "[,] [<lead> [<lead> [<lead>]]] [{lead_join:join} [,]]"
-  clause: "[<polite>] [{negation:neg}] [<polite>] <body> <clause_tail>"
+  clause: "[<polite>] [{negation:neg}] <body> <clause_tail>"
   join: "[{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]]"
   end: "[[,] {closer} [[,] {closer}]] [[,] {vocative}] [{closer}] [. | ?] [. | ?]"

@@ -88,17 +88,18 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | hello there | good night | goodnight | see ya | cheers"),
     (ACT, ("SIT",), "sit | sits | sitting | sat | sit down | sits down | sitting down | sat down"
      " | sit back down | sit up | sit still | take a seat | have a seat | grab a seat | be seated"
-     " | seat yourself | sit yourself down | stay seated | stay sitting | stay down | sit tight"),
+     " | seat yourself | sit yourself down | stay seated | stay sitting | stay down | sit tight"
+     " | plop down | park it | park your butt"),
     (ACT, ("STAND",), "stand | stands | standing | stood | stand up | stands up | standing up"
      " | stood up | stand back up | stand tall | stand up tall | stand up straight | stand upright"
      " | stand on all fours | get up | get back up | gets up | getting up | rise | rise up | arise"
      " | get on your feet | get back on your feet | get to your feet | on your feet"
-     " | up on your feet | back on your feet | straighten up"),
+     " | up on your feet | back on your feet | straighten up | get up on your feet"),
     (ACT, ("STOP",), "stop | stops | stopped | halt | halts | freeze | hold still | hold it"
      " | hold your position | hold position | stay | stay still | stay put | stay there | stay here"
      " | stand still | keep still | be still | whoa | woah | enough | thats enough | quit it | cease"
      " | pause | emergency stop | e stop | estop | stop right there | stop it | stop that"
-     " | take a break"),
+     " | take a break | put the brakes on | cut it out"),
     (ACT, ("MOVE_BACKWARD",), "back up | backs up | backing up | back off | back away | backpedal"
      " | retreat | go in reverse | move in reverse | drive in reverse"),
     (ACT, ("MOVE_BACKWARD", "MOVE_FORWARD"), "back and forth | backwards and forwards"),
@@ -108,7 +109,7 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | a right | turn to the right"),
     (ACT, _AROUND, "turn around | turns around | turning around | turn round | turn back"
      " | spin around | spin round | about face | u turn | uturn | face the other way"
-     " | turn the other way | half turn | a half turn | half a turn"),
+     " | turn the other way | half turn | a half turn | half a turn | about turn | one eighty"),
     (ACT, _CIRCLE, "full circle | a full circle | in a circle | a circle | full turn | a full turn"
      " | full rotation | a full rotation | complete turn | all the way around"),
     (MOVE, "forward", "walk | walks | walking | walked | march | marching | advance | advances"
@@ -117,7 +118,7 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
     (MOVE, None, "move | moves | moving | moved | go | goes | going | went | head | heads | drive"
      " | travel | come | shift | scoot | get moving | move it"),
     (TURN, None, "turn | turns | turning | turned | pivot | pivots | pivoting | rotate | rotates"
-     " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing"),
+     " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing | bear"),
     (DIR, ("forward", True), "forward | forwards | ahead | onward | onwards | straight ahead"
      " | straight forward | to the front | fwd | fwds | for word | for words | for ward | for wards | foreword"
      " | fore word | four word | four words | forewords"),
@@ -263,7 +264,10 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | are you able to | is it possible to | is it possible for you to | if you can"
      " | if you could | if possible | when youre ready | when you are ready | when ready"
      " | make sure to | make sure you | be sure to | remember to | dont forget to"
-     " | do not forget to | show me | let me see you | i want to see you"),
+     " | do not forget to | show me | let me see you | i want to see you | if you dont mind"
+     " | if you wouldnt mind | do you think you could | do you think you can | could i get you to"
+     " | can i get you to | can i ask you to | could i ask you to | is it okay if you"
+     " | is it ok if you | i was wondering if you could | would it be possible for you to"),
     (SKIP, None, "right now | right away | all right | thats right | youre right | right here"
      " | right there | left paw | right paw | left hand | right hand | left leg | right leg"
      " | left foot | right foot | left arm | right arm | front paw | at once | at a time"
