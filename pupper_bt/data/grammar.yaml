@@ -54,7 +54,6 @@ lists:
     straight: MOVE_FORWARD
     straight ahead: MOVE_FORWARD
     straight forward: MOVE_FORWARD
-    "on": MOVE_FORWARD
     to the front: MOVE_FORWARD
     fwd: MOVE_FORWARD
     for word: MOVE_FORWARD
@@ -490,9 +489,15 @@ lists:
            actually never mind, undo, never mind that, never mind all that, never mind everything,
            forget all that, cancel all that, scratch all that, forget everything i said,
            no never mind, oh never mind]
-  negation: [dont, do not, not, never, no need to, you dont have to, you dont need to,
-             instead of, rather than, forget, forget about, skip, avoid, no more, shouldnt,
-             should not, stop trying to, please dont, please do not, dont you, dont you dare]
+  # What a clause does in place of a negated one ("don't hold still, stand up instead").
+  instead: [instead, instead of that]
+  # What a negation may cover: a command ("don't sit"); "instead of" / "rather than" a bare
+  # direction too ("turn right instead of left"). A stop only when another command follows
+  # "instead" ("never halt" alone asks to go on); never a reference ("never do that again").
+  negation: {dont: ~, do not: ~, not: ~, never: ~, no need to: ~, you dont have to: ~,
+             you dont need to: ~, forget: ~, forget about: ~, skip: ~, avoid: ~, no more: ~,
+             shouldnt: ~, should not: ~, stop trying to: ~, please dont: ~, please do not: ~,
+             dont you: ~, dont you dare: ~, instead of: instead, rather than: instead}
   # Filled at load: the phrases of commands a config adds (LIE_DOWN's "lie down") ...
   configured: {filled_at_load: "the phrases of the config's own commands (CommandConfig)"}
   # ... and the tricks and skills the robot does not have (a refusal said completely).
@@ -503,7 +508,7 @@ rules:
   times: "{times_unit}"
   steps: "(({number:count} | {count_word:count} | {count_homophone:count}) {step_unit:default} | {one_step:default})"
   motion_amount: "(<count> | <steps> | {amount})"
-  tail: "({manner} | {amount} | for me | now | right now | right away | please | instead | too | as well | again | at once | in a row | one more time | with me | here)"
+  tail: "({manner} | {amount} | for me | now | right now | right away | please | {instead} | too | as well | again | at once | in a row | one more time)"
   clause_tail: "[<tail> [<tail>]]"
   polite: "{polite} [,] [{polite} [,]]"
   lead: "({greeting} | {vocative} | {opener}) [, | . | ? | :]"

@@ -12,7 +12,10 @@ meaning of each intent of ``grammar.yaml``:
   "wave. twice");
 - ``undo`` ("I mean", "no", "scratch that") takes back the previous step (a count right after it
   recounts the step taken back), ``cancel`` ("never mind") everything said before;
-- a clause with a ``neg`` slot, and ``stay`` ("don't go anywhere"), ask for nothing;
+- a clause with a ``neg`` slot, and ``stay`` ("don't go anywhere"), ask for nothing; a negated
+  stop with nothing "instead" after it ("never halt": go on), a negated reference ("never do that again") or a negated bare
+  direction other than "instead of left" does not read (refused, so never verified);
+- a reference with nothing before it ("do that again, then sit") does not read either;
 - joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
   ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
   sentence's steps; ``or`` offers a choice (refused) unless a negation carries over it;
@@ -104,7 +107,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     start, held, chain = 0, None, None
     last: _Step | None = None
     undone: tuple[int | None, _Step] | None = None
-    lead, negated_before = 1, False
+    lead, negated_before, going_on = 1, False, False
     for clause in _clauses(emissions):
         if any(j in _SENTENCE for j in clause.joins):
             if held is not None:
@@ -113,6 +116,14 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         intro = next((j for j in reversed(clause.joins) if j not in _SENTENCE), "start")
         kind = clause.kind
         inherited = negated_before and intro in ("and", "or") and kind == "direction"
+        if clause.has("instead"):
+            going_on = False
+        if clause.has("neg") and kind == "stop":
+            going_on = True  # "don't hold still" asks to go on, unless something comes instead
+        if clause.has("neg") and (kind not in COMMAND_INTENTS or
+                                  kind == "direction" and clause.last("neg") != "instead"):
+            flags["ambiguous"] = True  # "never do that again", "walk, don't ahead"
+            continue
         if clause.has("neg") or kind == "stay" or inherited:
             flags["negated"] = True
             negated_before = True
@@ -170,7 +181,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         elif kind == "count" and last is None:
             lead = clause.count()  # "Twice, wave."
         elif last is None:
-            continue  # a reference with nothing before it refers to nothing
+            flags["ambiguous"] = True  # "do that again" with nothing before it: what is "that"?
         elif kind in ("count", "repeat"):
             last.repeat = clause.count()
         elif kind == "again":
@@ -181,6 +192,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             _recount(last, clause.count())
     if held is not None:
         steps.append(held)
+    flags["ambiguous"] |= going_on
     if flags["unsupported"]:
         return GrammarPlan((), "unsupported")
     if flags["ambiguous"]:

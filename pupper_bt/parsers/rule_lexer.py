@@ -34,10 +34,11 @@ _CODE = re.compile(
 # A run of letters and digits is one token, so "w4lk" stays one (unknown) word instead of
 # becoming "w", a count of 4 and "lk"; _split_alnum() then tells numbers, ordinals and "2x" apart.
 # Anything else that is not ASCII punctuation or space (an emoji, a symbol, an arrow) is a token
-# of its own too: no phrase knows it, so it is an unknown word, never silently dropped.
+# of its own too, and so are the ASCII symbols with no role here ("#", "@", "$", "%", "=" ...):
+# no phrase knows it, so it is an unknown word, never silently dropped.
 _TOKEN = re.compile(
     r"\d{1,3}(?:,\d{3})+(?![\d\w])|\d+\.\d+|[^\W_]+(?:'[^\W_]+)*|[.!?]+|[,;:]"
-    r"|[^\w\s!-/:-@\[-`{-~]"
+    r"|[^\w\s!-/:-@\[-`{-~]|[#@$%^=~|<>]"
 )
 _COUNT_SUFFIX = re.compile(r"(\d+)(x|st|nd|rd|th)")
 _SPACED = str.maketrans({"-": " ", "_": " ", "&": " and ", "+": " and ", "/": " or ",

@@ -389,9 +389,10 @@ class RuleParser:
                 flags[f] for f in ("question", "cancelled", "negated"))):
             if words:
                 why = f"I don't know {shown}"
+            elif plan is not None and plan.refusal is None:
+                why = f"two readings disagree (the grammar reads {', '.join(plan.commands)})"
             elif plan is not None:
-                said = ", ".join(plan.commands) if plan.refusal is None else plan.refusal
-                why = f"two readings disagree (the grammar's: {said})"
+                why = f"read whole, it {_GRAMMAR_REFUSALS[plan.refusal]}"
             elif derived.ambiguous:
                 why = "it can be read more than one way"
             else:
@@ -425,6 +426,13 @@ def _refuse(category: str, detail: str | None, **extra) -> RuleResult:
     if category in (TOO_LONG, INTERNAL):
         extra["verified"] = False
     return RuleResult((Command.STOP,), reason, category, **extra)
+
+
+# What a grammar derivation that asks for no plan means, for the reason line.
+_GRAMMAR_REFUSALS = {
+    "unsupported": "asks for something the robot cannot do",
+    "ambiguous": "has a negation or a reference that leaves it open ('never halt', 'do that again')",
+    "cancelled": "is cancelled", "negated": "leaves nothing to do", "nothing": "asks for nothing"}
 
 
 @dataclass(frozen=True)
