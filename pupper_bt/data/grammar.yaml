@@ -40,7 +40,7 @@ lists:
     start walking: MOVE_FORWARD
     get walking: MOVE_FORWARD
   # Verbs of moving that need a direction ("move" alone is ambiguous).
-  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving, move it,
+  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving,
               ease, edge]
   turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
               veer, bank, steer, twist, swing, bear]
