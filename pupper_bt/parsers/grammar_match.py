@@ -9,7 +9,8 @@ so an accepting path carries what the utterance said: ``("kind", "motion")``, ``
 :meth:`Automaton.match` simulates it with a set of (state, emissions so far) pairs, so the work
 is linear in the number of tokens; the step from a state on a token (through its epsilon closure)
 is computed the first time it is needed and cached. A derivation is the emissions of one
-accepting path. When no path survives a token, that token is what the grammar could not place:
+accepting path; only the plainest are kept (fewest clauses, then fewest connectives), pruned per
+state as the pass goes, which is exact because that cost adds up along a path. When no path survives a token, that token is what the grammar could not place:
 the match records it and goes on as if it were not there, so that every such token is named.
 """
 
@@ -29,14 +30,16 @@ _NUMBER = "#number"  # the edge label of the built-in {number} list
 _NUMBER_VALUE = object()  # an emission value filled with the matched number at run time
 
 Emission = tuple[str, object]
+Cost = tuple[int, int]
 
 
 @dataclass(frozen=True)
 class Match:
     """The result of matching a whole utterance.
 
-    ``derivations``: the distinct emission sequences of the accepting paths (empty: the utterance
-    does not derive). ``unplaced``: the tokens no path could take, in order (empty when the
+    ``derivations``: the distinct emission sequences of the plainest accepting paths, those with
+    the fewest clauses and then the fewest connectives ("but first" is one connective, not "but"
+    and "first"; "go ahead and sit" one clause, not two); empty: the utterance does not derive. ``unplaced``: the tokens no path could take, in order (empty when the
     whole utterance was read). ``gave_up``: too many live paths, nothing is claimed.
     """
 
@@ -155,17 +158,17 @@ class Automaton:
                     stack.append((nxt, emits + more, path | {nxt}))
         return found
 
-    def _step(self, state: int) -> dict[str, tuple[tuple[int, tuple[Emission, ...]], ...]]:
+    def _step(self, state: int) -> dict[str, tuple[tuple[int, tuple[Emission, ...], Cost], ...]]:
         steps = self._steps.get(state)
         if steps is None:
-            merged: dict[str, list[tuple[int, tuple[Emission, ...]]]] = {}
-            finals: list[tuple[Emission, ...]] = []
+            merged: dict[str, list[tuple[int, tuple[Emission, ...], Cost]]] = {}
+            finals: list[tuple[tuple[Emission, ...], Cost]] = []
             for s, emits in self._closure(state):
                 if s == self.final:
-                    finals.append(emits)
+                    finals.append((emits, _cost(emits)))
                 for token, edges in self._tok[s].items():
                     bucket = merged.setdefault(token, [])
-                    bucket.extend((nxt, emits + more) for nxt, more in edges)
+                    bucket.extend((nxt, emits + more, _cost(emits + more)) for nxt, more in edges)
             steps = {token: tuple(dict.fromkeys(edges)) for token, edges in merged.items()}
             with self._lock:
                 self._finals[state] = tuple(dict.fromkeys(finals))
@@ -173,29 +176,72 @@ class Automaton:
         return steps
 
     def match(self, tokens: list[str] | tuple[str, ...]) -> Match:
-        live: dict[tuple[int, tuple[Emission, ...]], None] = {(self.start, ()): None}
+        """Every plainest derivation of ``tokens`` (see :class:`Match`), in one pass.
+
+        Per state only the cheapest paths are kept (fewest clauses, then fewest connectives; ties
+        all kept): the cost adds up along a path, so a dearer prefix can never end in a cheapest
+        derivation, and the live set stays small even on long, repetitive input.
+        """
+        # A path's emissions are a chain of shared cells (hash-consed: equal chains are the same
+        # cell), so extending one costs O(1) whatever the length of the utterance.
+        cells: dict[tuple[int, tuple[Emission, ...]], int] = {}
+        parent: list[int] = [-1]
+        piece: list[tuple[Emission, ...]] = [()]
+
+        def extend(cell: int, more: tuple[Emission, ...]) -> int:
+            if not more:
+                return cell
+            key = (cell, more)
+            found = cells.get(key)
+            if found is None:
+                found = cells[key] = len(parent)
+                parent.append(cell)
+                piece.append(more)
+            return found
+
+        live: dict[int, tuple[Cost, dict[int, None]]] = {self.start: ((0, 0), {0: None})}
         unplaced: list[str] = []
         for token in tokens:
             number = number_value(token)
             label = _NUMBER if number is not None else token
-            nxt: dict[tuple[int, tuple[Emission, ...]], None] = {}
-            for state, emits in live:
-                for target, more in self._step(state).get(label, ()):
+            nxt: dict[int, tuple[Cost, dict[int, None]]] = {}
+            for state, (cost, paths) in live.items():
+                for target, more, extra in self._step(state).get(label, ()):
                     if number is not None:
                         more = tuple((k, number if v is _NUMBER_VALUE else v) for k, v in more)
-                    nxt[(target, emits + more)] = None
-            if len(nxt) > MAX_PATHS:
+                    total = (cost[0] + extra[0], cost[1] + extra[1])
+                    held = nxt.get(target)
+                    if held is None or total < held[0]:
+                        nxt[target] = held = (total, {})
+                    if total == held[0]:
+                        held[1].update((extend(cell, more), None) for cell in paths)
+            if sum(len(paths) for _, paths in nxt.values()) > MAX_PATHS:
                 return Match((), tuple(unplaced), gave_up=True)
             if nxt:
                 live = nxt
             else:
                 unplaced.append(token)  # read on as if it were not there, to name every such word
-        derivations: dict[tuple[Emission, ...], None] = {}
-        for state, emits in live:
+
+        def emissions(cell: int) -> tuple[Emission, ...]:
+            pieces = []
+            while cell > 0:
+                pieces.append(piece[cell])
+                cell = parent[cell]
+            return tuple(e for part in reversed(pieces) for e in part)
+
+        ends: dict[tuple[Emission, ...], Cost] = {}
+        for state, (cost, paths) in live.items():
             self._step(state)
-            for tail in self._finals[state]:
-                derivations[emits + tail] = None
-        return Match(tuple(derivations), tuple(unplaced))
+            for tail, extra in self._finals[state]:
+                for cell in paths:
+                    ends[emissions(cell) + tail] = (cost[0] + extra[0], cost[1] + extra[1])
+        best = min(ends.values(), default=None)
+        return Match(tuple(d for d, cost in ends.items() if cost == best), tuple(unplaced))
+
+
+def _cost(emits: tuple[Emission, ...]) -> Cost:
+    """(clauses, connectives) a stretch of a path adds: the plainest reading has the fewest."""
+    return (sum(key == CLAUSE for key, _ in emits), sum(key == "join" for key, _ in emits))
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,7 @@ from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
 from .grammar import default_grammar
 from .grammar_match import compile_grammar
-from .grammar_plan import GrammarPlan, clause_count, plan_of
+from .grammar_plan import GrammarPlan, plan_of
 from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
@@ -256,12 +256,8 @@ class RuleParser:
             unplaced = [w for w in dict.fromkeys(match.unplaced) if w[0] not in ".!?,;:"]
             strange = [w for w in unplaced if w not in known]  # words no template has at all
             return _Derived(None, tuple(strange or unplaced))
-        # The plainest reading: the fewest clauses, then the longest phrases ("but first" is one
-        # connective, not "but" and "first").
-        def size(d):
-            return clause_count(d), sum(key == "join" for key, _ in d)
-        fewest = min(size(d) for d in match.derivations)
-        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations if size(d) == fewest}
+        # The plainest readings (fewest clauses, then fewest connectives) must all agree.
+        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
         if len(plans) != 1:
             return _Derived(None, (), ambiguous=True)
         return _Derived(plans.pop(), ())
