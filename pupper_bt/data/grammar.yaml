@@ -19,7 +19,6 @@ lists:
   # Verbs of walking: forward unless a direction follows ("walk back").
   walk_verb:
     walk: MOVE_FORWARD
-    inch: MOVE_FORWARD
     walks: MOVE_FORWARD
     walking: MOVE_FORWARD
     march: MOVE_FORWARD
@@ -41,7 +40,7 @@ lists:
     get walking: MOVE_FORWARD
   # Verbs of moving that need a direction ("move" alone is ambiguous).
   move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving,
-              ease, edge]
+              ease]
   turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
               veer, bank, steer, twist, swing, bear]
   # Where a walking or moving verb goes.
@@ -108,6 +107,10 @@ lists:
     ahead: MOVE_FORWARD
     onward: MOVE_FORWARD
     straight ahead: MOVE_FORWARD
+    for word: MOVE_FORWARD
+    for words: MOVE_FORWARD
+    four word: MOVE_FORWARD
+    foreword: MOVE_FORWARD
     back: MOVE_BACKWARD
     backward: MOVE_BACKWARD
     backwards: MOVE_BACKWARD
@@ -550,7 +553,7 @@ intents:
     - "(repeat | do) <count>"
   # "two more times": that many more.
   more:
-    - "({count_word:count} | {number:count}) more [<times>]"
+    - "({count_word:count} | {number:count} | {count_homophone:count}) more [<times>]"
     - "({count_word:count} | {number:count}) more steps"
   # "make that three times": a new count for the previous step.
   recount:

@@ -6,8 +6,9 @@ parser takes the *longest* phrase that matches, so "step on" (harm) beats "step"
 (cancel) beats "never" (negation) and "go ahead and" (filler) beats "go ahead" (walk forward).
 
 Each phrase maps to one :class:`Entry` (a kind and a value). Adding a synonym means adding a word to
-a line below; :func:`build_lexicon` refuses a phrase listed twice, so two meanings can never fight
-silently. Words in no phrase are ignored (that is how filler like "um", "Pupper" or "for me" goes).
+a line below (for a posture, a gesture or a stop: a line of ``pupper_bt/data/grammar.yaml``, the
+one home of those phrases, which :func:`_grammar_commands` reads); :func:`build_lexicon` refuses a
+phrase listed twice, so two meanings can never fight silently. Words in no phrase are ignored (that is how filler like "um", "Pupper" or "for me" goes).
 
 Besides the phrase table there are a few token *sets* used for short-window checks that phrases
 cannot express compactly: "into/toward ... wall" (collision), "off ... table" (fall), "on ... cat"
@@ -75,31 +76,30 @@ _TL, _TR = ("TURN_LEFT",), ("TURN_RIGHT",)
 _AROUND = ("TURN_LEFT", "TURN_LEFT")              # a turn command is a quarter turn (see rules.py)
 _CIRCLE = ("TURN_LEFT",) * 4
 
+# Lists of the command grammar (pupper_bt/data/grammar.yaml) whose phrases are whole commands:
+# their single home is the grammar file, this table reads them from it.
+GRAMMAR_COMMAND_LISTS = ("posture", "gesture", "stop")
+
+
+def _grammar_commands() -> tuple[tuple[str, object, str], ...]:
+    """The postures, gestures and stops of the command grammar as lines of the phrase table."""
+    from .grammar import default_grammar  # grammar.py imports nothing of the parser: no cycle
+
+    grammar = default_grammar()
+    by_value: dict[tuple[str, ...], list[str]] = {}
+    for name in GRAMMAR_COMMAND_LISTS:
+        for phrase, value in grammar.list_values(name).items():
+            names = (value,) if isinstance(value, str) else tuple(value)  # type: ignore[arg-type]
+            by_value.setdefault(names, []).append(phrase)
+    return tuple((ACT, names, " | ".join(phrases)) for names, phrases in by_value.items())
+
+
 _TABLE: tuple[tuple[str, object, str], ...] = (
     # --- the commands -------------------------------------------------------------------------
-    (ACT, ("WAVE",), "wave | waves | waving | waved | wave hello | wave hi | wave goodbye | wave bye"
-     " | say hello | say hi | say hey | say howdy | say hiya | say goodbye | say bye | say good morning"
-     " | say good afternoon | say good evening | say good night | say goodnight | say hello to"
-     " | greet | greets | greeting | greeted | give a wave | give me a wave | give us a wave"
-     " | give them a wave | a wave | wave at me | wave to me | wave your paw | wave a paw"
-     " | wave your hand"),
     (GREET, None, "hello | hi | hey | howdy | hiya | greetings | good morning | good afternoon"
      " | good evening | goodbye | bye | bye bye | see you | farewell | hey there | hi there"
      " | hello there | good night | goodnight | see ya | cheers"),
-    (ACT, ("SIT",), "sit | sits | sitting | sat | sit down | sits down | sitting down | sat down"
-     " | sit back down | sit up | sit still | take a seat | have a seat | grab a seat | be seated"
-     " | seat yourself | sit yourself down | stay seated | stay sitting | stay down | sit tight"
-     " | plop down | park it | park your butt"),
-    (ACT, ("STAND",), "stand | stands | standing | stood | stand up | stands up | standing up"
-     " | stood up | stand back up | stand tall | stand up tall | stand up straight | stand upright"
-     " | stand on all fours | get up | get back up | gets up | getting up | rise | rise up | arise"
-     " | get on your feet | get back on your feet | get to your feet | on your feet"
-     " | up on your feet | back on your feet | straighten up | get up on your feet"),
-    (ACT, ("STOP",), "stop | stops | stopped | halt | halts | freeze | hold still | hold it"
-     " | hold your position | hold position | stay | stay still | stay put | stay there | stay here"
-     " | stand still | keep still | be still | whoa | woah | enough | thats enough | quit it | cease"
-     " | pause | emergency stop | e stop | estop | stop right there | stop it | stop that"
-     " | take a break | put the brakes on | cut it out"),
+    # (postures, gestures and stops: read from the command grammar, see _grammar_commands())
     (ACT, ("MOVE_BACKWARD",), "back up | backs up | backing up | back off | back away | backpedal"
      " | retreat | go in reverse | move in reverse | drive in reverse"),
     (ACT, ("MOVE_BACKWARD", "MOVE_FORWARD"), "back and forth | backwards and forwards"),
@@ -379,8 +379,11 @@ HARMLESS = frozenset({
 })
 
 
+_COMMAND_TABLE = _grammar_commands() + _TABLE
+
+
 def build_lexicon(
-    table: tuple[tuple[str, object, str], ...] = _TABLE,
+    table: tuple[tuple[str, object, str], ...] = _COMMAND_TABLE,
     *,
     commands: Mapping[str, tuple[str, ...]] | None = None,
 ) -> tuple[dict[str, tuple[tuple[tuple[str, ...], Entry], ...]], int]:
