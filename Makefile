@@ -15,6 +15,7 @@ bench:
 	@bash scripts/setup.sh all
 	$(PY) bench/bench_startup.py
 	$(PY) bench/bench_rules.py
+	$(PY) bench/bench_grammar_match.py
 	$(PY) bench/bench_parsers.py --parsers rules mock
 	$(PY) bench/bench_speech.py
 	$(PY) bench/bench_listen.py
