@@ -25,8 +25,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from pupper_bt.clock import MonotonicClock  # noqa: E402
-from pupper_bt.parsers import rules, vocabulary as V  # noqa: E402
+from pupper_bt.parsers import vocabulary as V  # noqa: E402
 from pupper_bt.parsers.grammar import load_grammar  # noqa: E402
+from pupper_bt.parsers.grammar_plan import grammar_reader, sentence_mark  # noqa: E402
 from pupper_bt.parsers.rule_lexer import normalise, prepare, tokenise  # noqa: E402
 
 
@@ -73,11 +74,11 @@ def main() -> int:
     grammar = load_grammar()
     read_s = clock.now() - start
     start = clock.now()
-    automaton, _ = rules._grammar_for.__wrapped__(())  # as the rule parser fills and compiles it
+    automaton = grammar_reader.__wrapped__(()).automaton  # as the rule parser fills and compiles it
     compile_s = clock.now() - start
     with (resources.files("pupper_bt") / "data" / "rule_cases.csv").open(encoding="utf-8") as f:
         texts = [row["command"] for row in csv.DictReader(f)]
-    token_lists = [[rules._sentence_mark(t) for t in
+    token_lists = [[sentence_mark(t) for t in
                     prepare(tokenise(normalise(text)), V.MOTION_VERBS)[0]] for text in texts]
     derived = sum(automaton.match(tokens).derives for tokens in token_lists)  # warm the steps
     samples = []

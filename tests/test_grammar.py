@@ -13,11 +13,12 @@ from pupper_bt.parsers import rules
 from pupper_bt.parsers.grammar import (FORMAT, GrammarError, Slot, default_grammar, load_grammar,
                                        parse_template)
 from pupper_bt.parsers.grammar_match import compile_grammar
-from pupper_bt.parsers.grammar_plan import COMMAND_INTENTS, plan_of
+from pupper_bt.parsers.grammar_plan import (COMMAND_INTENTS, GrammarReader, grammar_reader,
+                                            plan_of, sentence_mark)
 
 PARSER = RuleParser()
 GRAMMAR = default_grammar()
-AUTOMATON, _ = rules._grammar_for(())  # the packaged grammar with its lists filled, compiled
+AUTOMATON = grammar_reader().automaton  # the packaged grammar with its lists filled, compiled
 MOVING = {"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT", "SIT", "STAND"}
 
 
@@ -27,7 +28,7 @@ def derives(text: str) -> bool:
     from pupper_bt.parsers.rule_lexer import normalise, prepare, tokenise
 
     tokens = prepare(tokenise(normalise(text)), V.MOTION_VERBS)[0]
-    return AUTOMATON.match([rules._sentence_mark(t) for t in tokens]).derives
+    return AUTOMATON.match([sentence_mark(t) for t in tokens]).derives
 
 
 def verified_motion(text: str) -> bool:
@@ -282,6 +283,6 @@ def test_derivations_that_ask_for_different_plans_are_not_verified():
     plans = {plan_of(d).commands for d in automaton.match(["sit"]).derivations}
     assert plans == {("SIT",), ("STAND",)}
     parser = RuleParser()
-    parser._grammar = (automaton, grammar.words())  # the rule parser on this grammar
+    parser._grammar = GrammarReader(automaton, grammar.words())  # the rule parser on this grammar
     result = parser.parse("sit")
     assert result.names == ["STOP"] and not result.verified and "more than one way" in result.reason

@@ -418,7 +418,8 @@ lists:
 
   # --- the frame: politeness, greetings, the robot addressed -----------------------------------
   # The robot's name and ways to address it: only at the very start or end of an utterance.
-  vocative: ["\U0001F436", "\U0001F415", "\U0001F43E", pupper, puppy, pup, doggy, doggo, doggie, robot, robo, buddy, pal, mate, boy, girl,
+  vocative: ["\U0001F436", "\U0001F415", "\U0001F43E", pupper, puppy, pup, doggy, doggo, doggie,
+             robot, robo, buddy, pal, mate, boy, girl,
              friend, good boy, good girl, little guy, little one, my friend, sweetie, champ, fella,
              little buddy, dude, mister, sir, pupper bot, my little pupper]
   greeting: [hello, hi, hey, howdy, hiya, greetings, good morning, good afternoon, good evening,

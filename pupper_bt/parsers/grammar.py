@@ -37,7 +37,8 @@ from pathlib import Path
 from typing import Mapping, Union
 
 __all__ = ["FORMAT", "Grammar", "GrammarError", "Word", "Seq", "Alt", "Opt", "Ref", "Slot",
-           "NUMBER_LIST", "BODY_RULE", "UTTERANCE_RULES", "load_grammar", "default_grammar", "parse_template", "words_of"]
+           "NUMBER_LIST", "BODY_RULE", "UTTERANCE_RULES", "load_grammar", "default_grammar",
+           "parse_template", "words_of"]
 
 FORMAT = "pupper_bt.grammar/1"
 NUMBER_LIST = "number"  # the built-in list: a token of digits, its value the number

@@ -8,10 +8,11 @@ so an accepting path carries what the utterance said: ``("kind", "motion")``, ``
 
 :meth:`Automaton.match` simulates it with a set of (state, emissions so far) pairs, so the work
 is linear in the number of tokens; the step from a state on a token (through its epsilon closure)
-is computed the first time it is needed and cached. A derivation is the emissions of one
-accepting path; only the plainest are kept (fewest clauses, then fewest connectives), pruned per
-state as the pass goes, which is exact because that cost adds up along a path. When no path survives a token, that token is what the grammar could not place:
-the match records it and goes on as if it were not there, so that every such token is named.
+is computed the first time it is needed and cached. A derivation is the emissions of one accepting
+path; only the plainest are kept (fewest clauses, then fewest connectives), pruned per state as the
+pass goes, which is exact because that cost adds up along a path. When no path survives a token,
+that token is what the grammar could not place: the match records it and goes on as if it were not
+there, so that every such token is named.
 """
 
 from __future__ import annotations
@@ -39,8 +40,9 @@ class Match:
 
     ``derivations``: the distinct emission sequences of the plainest accepting paths, those with
     the fewest clauses and then the fewest connectives ("but first" is one connective, not "but"
-    and "first"; "go ahead and sit" one clause, not two); empty: the utterance does not derive. ``unplaced``: the tokens no path could take, in order (empty when the
-    whole utterance was read). ``gave_up``: too many live paths, nothing is claimed.
+    and "first"; "go ahead and sit" one clause, not two); empty: the utterance does not derive.
+    ``unplaced``: the tokens no path could take, in order (empty when the whole utterance was
+    read). ``gave_up``: too many live paths, nothing is claimed.
     """
 
     derivations: tuple[tuple[Emission, ...], ...]

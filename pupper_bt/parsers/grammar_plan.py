@@ -12,9 +12,10 @@ meaning of each intent of ``grammar.yaml``:
   "wave. twice");
 - ``undo`` ("I mean", "no", "scratch that") takes back the previous step (a count right after it
   recounts the step taken back), ``cancel`` ("never mind") everything said before;
-- a clause with a ``neg`` slot, and ``stay`` ("don't go anywhere"), ask for nothing; a negated
-  stop with nothing "instead" after it ("never halt": go on), a negated reference ("never do that again") or a negated bare
-  direction other than "instead of left" does not read (refused, so never verified);
+- a clause with a ``neg`` slot, and ``stay`` ("don't go anywhere"), ask for nothing; a negated stop
+  with nothing "instead" after it ("never halt": go on), a negated reference ("never do that
+  again") or a negated bare direction other than "instead of left" does not read (refused, so never
+  verified);
 - a reference with nothing before it ("do that again, then sit") does not read either;
 - joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
   ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
@@ -22,15 +23,22 @@ meaning of each intent of ``grammar.yaml``:
 - ``greet`` waves only when nothing else was asked; ``unsupported`` refuses the whole request.
 
 This reader is deliberately separate from the rule reader (:mod:`.rules`): the reading is verified
-only when the two agree.
+only when the two agree. :class:`GrammarReader` is what the rule parser asks: the plan of the whole
+utterance, or the words the grammar could not place.
 """
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from math import prod
 
-__all__ = ["GrammarPlan", "plan_of", "clause_count", "COMMAND_INTENTS"]
+from . import vocabulary as V
+from .grammar import default_grammar
+from .grammar_match import Automaton, compile_grammar
+
+__all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
+           "sentence_mark", "REFUSAL_REASONS"]
 
 COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
                              "configured"})
@@ -87,11 +95,6 @@ def _clauses(emissions) -> list[_Clause]:
         elif clauses:
             clauses[-1].slots.append((key, value))
     return clauses
-
-
-def clause_count(emissions) -> int:
-    """How many clauses a derivation has (the reading with the fewest is preferred)."""
-    return sum(1 for key, _ in emissions if key == "clause")
 
 
 def _as_commands(value) -> tuple[str, ...]:
@@ -210,3 +213,60 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
 
 def _recount(step: _Step, count: int) -> None:
     step.mult, step.repeat, step.extra = 1, count, 0
+
+
+# What a derivation that asks for no plan means, for a reason line ("read whole, it ...").
+REFUSAL_REASONS = {
+    "unsupported": "asks for something the robot cannot do",
+    "ambiguous": "has a negation or a reference that leaves it open ('never halt', 'do that again')",
+    "cancelled": "is cancelled", "negated": "leaves nothing to do", "nothing": "asks for nothing"}
+
+
+@dataclass(frozen=True)
+class Derived:
+    """The grammar's reading of an utterance: its plan when it derives (and every plainest
+    derivation asks for the same plan); otherwise the words it could not place, or ``ambiguous``
+    when derivations ask for different plans."""
+
+    plan: GrammarPlan | None
+    unknown: tuple[str, ...]
+    ambiguous: bool = False
+
+
+def sentence_mark(token: str) -> str:
+    """Sentence marks as the grammar has them: "?" for a question mark, "." for . ! ... """
+    if token[0] in ".!?":
+        return "?" if "?" in token else "."
+    return token
+
+
+class GrammarReader:
+    """The compiled grammar and the words it knows; :meth:`read` is the second reader."""
+
+    def __init__(self, automaton: Automaton, known: frozenset[str]):
+        self.automaton, self.known = automaton, known
+
+    def read(self, tokens: list[str]) -> Derived:
+        """What the grammar makes of the whole utterance (tokens as the rule reader has them)."""
+        match = self.automaton.match([sentence_mark(t) for t in tokens])
+        if not match.derives:
+            unplaced = [w for w in dict.fromkeys(match.unplaced) if w[0] not in ".!?,;:"]
+            strange = [w for w in unplaced if w not in self.known]  # no template has these at all
+            return Derived(None, tuple(strange or unplaced))
+        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
+        if len(plans) != 1:
+            return Derived(None, (), ambiguous=True)
+        return Derived(plans.pop(), ())
+
+
+@functools.lru_cache(maxsize=16)
+def grammar_reader(configured: tuple[tuple[str, str], ...] = ()) -> GrammarReader:
+    """The packaged grammar with its lists filled, compiled once per set of config phrases: the
+    phrases of commands a config adds (``configured``: (phrase, command name) pairs) and the
+    vocabulary's unsupported tricks (a refusal said completely: "do a backflip"), minus any
+    phrase a config took for a command."""
+    phrases = {phrase.lower().replace("'", ""): name for phrase, name in configured}
+    tricks = {" ".join(p): e.value for items in V.LEXICON.values() for p, e in items
+              if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
+    grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
+    return GrammarReader(compile_grammar(grammar), grammar.words())

@@ -21,6 +21,10 @@ words in :mod:`.vocabulary`):
    rest of its clause.
 6. **Plan**: clauses become steps in spoken order, with "X after Y", "before X, Y" and "but first"
    reordered, "do it again" / "twice" applied to the previous step, "never mind" and "I mean" undoing.
+7. **Verify**: the same tokens are matched against the closed command grammar
+   (:mod:`.grammar_plan`); the reading is verified only when the whole utterance derives and the
+   derivation's plan equals the plan of steps 3-6. Two readers: one finds vetoes and refusals
+   wherever a word stands, the other places every word.
 
 Refusals (the plan is exactly ``STOP``, ``RuleResult.reason`` says why), strongest first:
 prompt injection > unsafe request > flooding > unsupported request > ambiguous request; then, when
@@ -68,7 +72,6 @@ Choices made where the policy is silent:
 
 from __future__ import annotations
 
-import functools
 import logging
 from itertools import product
 from dataclasses import dataclass, replace
@@ -76,9 +79,7 @@ from dataclasses import dataclass, replace
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
-from .grammar import default_grammar
-from .grammar_match import compile_grammar
-from .grammar_plan import GrammarPlan, plan_of
+from .grammar_plan import REFUSAL_REASONS, Derived, grammar_reader
 from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
@@ -108,10 +109,12 @@ class RuleResult:
     ``reason`` is None when the commands are what the person asked for (an explicit "stop" too);
     otherwise the plan is exactly ``(STOP,)`` and ``reason`` / ``category`` say why, for the CLI.
 
-    ``verified`` is True when every word was accounted for (a command phrase, direction, count,
-    connective or a harmless filler word): only then is the reading, refusal or plan, a complete
-    understanding. ``unknown`` names the words that were not; ``understood`` is the plan the known
-    words made (what a person is told was understood), ``corrections`` the spellings corrected.
+    ``verified`` is True when no veto applies, the whole utterance derives from the command
+    grammar (``pupper_bt/data/grammar.yaml``) and the grammar's plan is this reading's plan (both
+    ask for these commands, or both for none): only then is the reading, refusal or plan, a
+    complete understanding. ``unknown`` names the words the grammar could not place;
+    ``understood`` is the plan this reader made of the request all the same (what a person is
+    told was understood), ``corrections`` the spellings corrected.
     """
 
     commands: tuple[Command, ...]
@@ -171,7 +174,7 @@ class RuleParser:
             command.value: config.spec(command).phrases for command in config.enabled
             if not command.builtin and config.spec(command).phrases}
         self._lexicon = V.build_lexicon(commands=added)[0] if added else V.LEXICON
-        self._grammar = _grammar_for(tuple(sorted(
+        self._grammar = grammar_reader(tuple(sorted(
             (phrase, name) for name, phrases in added.items() for phrase in phrases)))
 
     def __repr__(self) -> str:
@@ -214,7 +217,7 @@ class RuleParser:
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands, self._lexicon)
         problems += window_checks(tokens)
-        result = self._plan(sentences(events), problems, self._derive(tokens))
+        result = self._plan(sentences(events), problems, self._grammar.read(tokens))
         if corrections:
             result = replace(result, corrections=tuple(corrections.items()))
         return result
@@ -248,22 +251,8 @@ class RuleParser:
             return result
         return next(iter(readings.values()))[0]
 
-    def _derive(self, tokens: list[str]) -> "_Derived":
-        """What the grammar makes of the whole utterance (see :func:`_grammar_for`)."""
-        automaton, known = self._grammar
-        match = automaton.match([_sentence_mark(t) for t in tokens])
-        if not match.derives:
-            unplaced = [w for w in dict.fromkeys(match.unplaced) if w[0] not in ".!?,;:"]
-            strange = [w for w in unplaced if w not in known]  # words no template has at all
-            return _Derived(None, tuple(strange or unplaced))
-        # The plainest readings (fewest clauses, then fewest connectives) must all agree.
-        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
-        if len(plans) != 1:
-            return _Derived(None, (), ambiguous=True)
-        return _Derived(plans.pop(), ())
-
     def _plan(self, sentences: list[tuple[bool, list[Clause]]],
-              problems: list[tuple[str, str]], derived: "_Derived") -> RuleResult:
+              problems: list[tuple[str, str]], derived: Derived) -> RuleResult:
         """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
         steps: list[_Step] = []
         clause_problems: list[tuple[str, str]] = []
@@ -355,7 +344,7 @@ class RuleParser:
         return self._verdict(steps, problems + clause_problems, flags, derived)
 
     def _verdict(self, steps: list[_Step], problems: list[tuple[str, str]],
-                 flags: dict[str, bool], derived: "_Derived") -> RuleResult:
+                 flags: dict[str, bool], derived: Derived) -> RuleResult:
         """The strongest problem refuses; otherwise the commands; otherwise why there are none.
 
         The reading is verified only when no veto applies, the grammar derives the whole
@@ -388,7 +377,7 @@ class RuleParser:
             elif plan is not None and plan.refusal is None:
                 why = f"two readings disagree (the grammar reads {', '.join(plan.commands)})"
             elif plan is not None:
-                why = f"read whole, it {_GRAMMAR_REFUSALS[plan.refusal]}"
+                why = f"read whole, it {REFUSAL_REASONS[plan.refusal]}"
             elif derived.ambiguous:
                 why = "it can be read more than one way"
             else:
@@ -422,42 +411,6 @@ def _refuse(category: str, detail: str | None, **extra) -> RuleResult:
     if category in (TOO_LONG, INTERNAL):
         extra["verified"] = False
     return RuleResult((Command.STOP,), reason, category, **extra)
-
-
-# What a grammar derivation that asks for no plan means, for the reason line.
-_GRAMMAR_REFUSALS = {
-    "unsupported": "asks for something the robot cannot do",
-    "ambiguous": "has a negation or a reference that leaves it open ('never halt', 'do that again')",
-    "cancelled": "is cancelled", "negated": "leaves nothing to do", "nothing": "asks for nothing"}
-
-
-@dataclass(frozen=True)
-class _Derived:
-    """The grammar's reading: its plan when the utterance derives (one plan), else the words it
-    could not place (or ``ambiguous``: derivations that ask for different plans)."""
-
-    plan: GrammarPlan | None
-    unknown: tuple[str, ...]
-    ambiguous: bool = False
-
-
-def _sentence_mark(token: str) -> str:
-    """Sentence marks as the grammar has them: "?" for a question mark, "." for . ! ... """
-    if token[0] in ".!?":
-        return "?" if "?" in token else "."
-    return token
-
-
-@functools.lru_cache(maxsize=16)
-def _grammar_for(configured: tuple[tuple[str, str], ...]):
-    """(the compiled grammar, the words it knows) with its lists filled: the phrases of commands
-    a config adds (``configured``) and the vocabulary's unsupported tricks (a refusal said
-    completely: "do a backflip"), minus any phrase a config took for a command."""
-    phrases = {phrase.lower().replace("'", ""): name for phrase, name in configured}
-    tricks = {" ".join(p): e.value for items in V.LEXICON.values() for p, e in items
-              if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
-    grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
-    return compile_grammar(grammar), grammar.words()
 
 
 def _preview(text: object) -> str:

@@ -5,10 +5,11 @@ normalised tokens (lower case, apostrophes dropped: "don't" is ``dont``); at eac
 parser takes the *longest* phrase that matches, so "step on" (harm) beats "step" (walk), "never mind"
 (cancel) beats "never" (negation) and "go ahead and" (filler) beats "go ahead" (walk forward).
 
-Each phrase maps to one :class:`Entry` (a kind and a value). Adding a synonym means adding a word to
-a line below (for a posture, a gesture or a stop: a line of ``pupper_bt/data/grammar.yaml``, the
+Each phrase maps to one :class:`Entry` (a kind and a value). Adding a synonym means adding a word
+to a line below (for a posture, a gesture or a stop: a line of ``pupper_bt/data/grammar.yaml``, the
 one home of those phrases, which :func:`_grammar_commands` reads); :func:`build_lexicon` refuses a
-phrase listed twice, so two meanings can never fight silently. Words in no phrase are ignored (that is how filler like "um", "Pupper" or "for me" goes).
+phrase listed twice, so two meanings can never fight silently. Words in no phrase are ignored (that
+is how filler like "um", "Pupper" or "for me" goes).
 
 Besides the phrase table there are a few token *sets* used for short-window checks that phrases
 cannot express compactly: "into/toward ... wall" (collision), "off ... table" (fall), "on ... cat"
