@@ -21,12 +21,16 @@ lists:
     walk: MOVE_FORWARD
     walks: MOVE_FORWARD
     walking: MOVE_FORWARD
+    walked: MOVE_FORWARD
     march: MOVE_FORWARD
     marching: MOVE_FORWARD
     advance: MOVE_FORWARD
+    advances: MOVE_FORWARD
     proceed: MOVE_FORWARD
     stroll: MOVE_FORWARD
     trot: MOVE_FORWARD
+    trotting: MOVE_FORWARD
+    pace forward: MOVE_FORWARD
     step: MOVE_FORWARD
     shuffle: MOVE_FORWARD
     creep: MOVE_FORWARD
@@ -39,9 +43,10 @@ lists:
     start walking: MOVE_FORWARD
     get walking: MOVE_FORWARD
   # Verbs of moving that need a direction ("move" alone is ambiguous).
-  move_verb: [move, moves, moving, go, goes, head, drive, travel, shift, scoot, get moving,
+  move_verb: [move, moves, moving, moved, go, goes, going, went, head, heads, drive, travel, shift, scoot, get moving,
               ease]
-  turn_verb: [turn, turns, turning, pivot, pivots, rotate, rotates, spin, spins, swivel, face,
+  turn_verb: [turn, turns, turning, turned, pivot, pivots, pivoting, rotate, rotates, rotating, spin,
+              spins, spinning, swivel, face,
               veer, bank, steer, twist, swing, bear]
   # Where a walking or moving verb goes.
   move_direction:

@@ -77,13 +77,17 @@ _TL, _TR = ("TURN_LEFT",), ("TURN_RIGHT",)
 _AROUND = ("TURN_LEFT", "TURN_LEFT")              # a turn command is a quarter turn (see rules.py)
 _CIRCLE = ("TURN_LEFT",) * 4
 
-# Lists of the command grammar (pupper_bt/data/grammar.yaml) whose phrases are whole commands:
-# their single home is the grammar file, this table reads them from it.
+# Lists of the command grammar (pupper_bt/data/grammar.yaml) whose phrases this table reads from
+# it, their one home: whole commands (phrase -> command names), verbs (-> a MOVE or TURN event)
+# and greetings.
 GRAMMAR_COMMAND_LISTS = ("posture", "gesture", "stop")
+GRAMMAR_VERB_LISTS = {"walk_verb": (MOVE, "forward"), "move_verb": (MOVE, None),
+                      "turn_verb": (TURN, None), "greeting": (GREET, None)}
 
 
 def _grammar_commands() -> tuple[tuple[str, object, str], ...]:
-    """The postures, gestures and stops of the command grammar as lines of the phrase table."""
+    """The greetings, postures, gestures, stops and verbs of the command grammar as lines of the
+    phrase table (a walking verb walks forward unless a direction follows, as in the grammar)."""
     from .grammar import default_grammar  # grammar.py imports nothing of the parser: no cycle
 
     grammar = default_grammar()
@@ -92,15 +96,16 @@ def _grammar_commands() -> tuple[tuple[str, object, str], ...]:
         for phrase, value in grammar.list_values(name).items():
             names = (value,) if isinstance(value, str) else tuple(value)  # type: ignore[arg-type]
             by_value.setdefault(names, []).append(phrase)
-    return tuple((ACT, names, " | ".join(phrases)) for names, phrases in by_value.items())
+    lines = [(ACT, names, " | ".join(phrases)) for names, phrases in by_value.items()]
+    lines += [(kind, value, " | ".join(grammar.list_values(name)))
+              for name, (kind, value) in GRAMMAR_VERB_LISTS.items()]
+    return tuple(lines)
 
 
 _TABLE: tuple[tuple[str, object, str], ...] = (
     # --- the commands -------------------------------------------------------------------------
-    (GREET, None, "hello | hi | hey | howdy | hiya | greetings | good morning | good afternoon"
-     " | good evening | goodbye | bye | bye bye | see you | farewell | hey there | hi there"
-     " | hello there | good night | goodnight | see ya | cheers"),
-    # (postures, gestures and stops: read from the command grammar, see _grammar_commands())
+    # (greetings, postures, gestures and stops: read from the command grammar, see
+    # _grammar_commands())
     (ACT, ("MOVE_BACKWARD",), "back up | backs up | backing up | back off | back away | backpedal"
      " | retreat | go in reverse | move in reverse | drive in reverse"),
     (ACT, ("MOVE_BACKWARD", "MOVE_FORWARD"), "back and forth | backwards and forwards"),
@@ -113,13 +118,7 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | turn the other way | half turn | a half turn | half a turn | about turn | one eighty"),
     (ACT, _CIRCLE, "full circle | a full circle | in a circle | a circle | full turn | a full turn"
      " | full rotation | a full rotation | complete turn | all the way around"),
-    (MOVE, "forward", "walk | walks | walking | walked | march | marching | advance | advances"
-     " | proceed | stroll | trot | trotting | step | take a step | take one step | shuffle"
-     " | creep | amble | saunter | mosey | pace forward"),
-    (MOVE, None, "move | moves | moving | moved | go | goes | going | went | head | heads | drive"
-     " | travel | come | shift | scoot | get moving | move it"),
-    (TURN, None, "turn | turns | turning | turned | pivot | pivots | pivoting | rotate | rotates"
-     " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing | bear"),
+    # (the verbs of walking, moving and turning: read from the command grammar too)
     (DIR, ("forward", True), "forward | forwards | ahead | onward | onwards | straight ahead"
      " | straight forward | to the front | fwd | fwds | for word | for words | for ward | for wards | foreword"
      " | fore word | four word | four words | forewords"),
