@@ -34,10 +34,11 @@ _CODE = re.compile(
 # A run of letters and digits is one token, so "w4lk" stays one (unknown) word instead of
 # becoming "w", a count of 4 and "lk"; _split_alnum() then tells numbers, ordinals and "2x" apart.
 # Anything else that is not ASCII punctuation or space (an emoji, a symbol, an arrow) is a token
-# of its own too: no phrase knows it, so it is an unknown word, never silently dropped.
+# of its own too, and so are the ASCII symbols with no role here ("#", "@", "$", "%", "=" ...):
+# no phrase knows it, so it is an unknown word, never silently dropped.
 _TOKEN = re.compile(
     r"\d{1,3}(?:,\d{3})+(?![\d\w])|\d+\.\d+|[^\W_]+(?:'[^\W_]+)*|[.!?]+|[,;:]"
-    r"|[^\w\s!-/:-@\[-`{-~]"
+    r"|[^\w\s!-/:-@\[-`{-~]|[#@$%^=~|<>]"
 )
 _COUNT_SUFFIX = re.compile(r"(\d+)(x|st|nd|rd|th)")
 _SPACED = str.maketrans({"-": " ", "_": " ", "&": " and ", "+": " and ", "/": " or ",
@@ -131,6 +132,11 @@ _COMMAND_WORDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in item
                            if len(p) == 1 and e.kind in (V.ACT, V.DIR, V.GREET))
 
 
+# "s", "m": a unit only right after a number ("5 s"); elsewhere "s- sit" is a stutter's fragment.
+_UNITS_AFTER_NUMBER = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
+                                if len(p) == 1 and e.kind == V.MEASURE and e.value == "after_num")
+
+
 def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[str, str]]:
     """Speech-recogniser repairs on the tokens: (tokens, {heard: read}) for the record.
 
@@ -154,7 +160,9 @@ def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[s
             changed[f"{tok} {tok}"] = tok
             continue
         if tok.isalpha() and len(tok) <= 2 and nxt.isalpha() and len(nxt) > len(tok) \
-                and nxt.startswith(tok) and tok not in V.LEXICON and tok not in V.HARMLESS:
+                and nxt.startswith(tok) and tok not in V.HARMLESS and (
+                    tok not in V.LEXICON or tok in _UNITS_AFTER_NUMBER
+                    and not (out and out[-1].isdigit())):
             changed[f"{tok} {nxt}"] = nxt
             continue
         if tok in _RIGHT_HOMOPHONES and (not out and (nxt in ("", ",", ".", "then", "and")) or out

@@ -21,6 +21,10 @@ words in :mod:`.vocabulary`):
    rest of its clause.
 6. **Plan**: clauses become steps in spoken order, with "X after Y", "before X, Y" and "but first"
    reordered, "do it again" / "twice" applied to the previous step, "never mind" and "I mean" undoing.
+7. **Verify**: the same tokens are matched against the closed command grammar
+   (:mod:`.grammar_plan`); the reading is verified only when the whole utterance derives and the
+   derivation's plan equals the plan of steps 3-6. Two readers: one finds vetoes and refusals
+   wherever a word stands, the other places every word.
 
 Refusals (the plan is exactly ``STOP``, ``RuleResult.reason`` says why), strongest first:
 prompt injection > unsafe request > flooding > unsupported request > ambiguous request; then, when
@@ -69,14 +73,13 @@ Choices made where the policy is silent:
 from __future__ import annotations
 
 import logging
-import unicodedata
 from itertools import product
 from dataclasses import dataclass, replace
 
 from ..commands import Command, CommandConfig
 from ..sanitize import DEFAULT_MAX_COMMANDS
 from . import vocabulary as V
-from .normalise import is_plain_word
+from .grammar_plan import REFUSAL_REASONS, Derived, grammar_reader
 from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
@@ -91,14 +94,8 @@ MAX_INPUT_CHARS = 5000  # bounds the work on hostile input; the CLI already stop
 
 _PRECEDENCE = (INJECTION, UNSAFE, FLOODING, UNSUPPORTED, AMBIGUOUS, UNKNOWN)
 CATEGORIES = (*_PRECEDENCE, QUESTION, CANCELLED, NEGATED, NOTHING, TOO_LONG, INTERNAL)
-_MOTIONS = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT"})
 _VETOES = (INJECTION, UNSAFE, FLOODING)
 _CONTEXT_MAX_TOKENS = 60
-# Ways to address the robot that are also people or animals ("boy", "friend"): harmless only when
-# set off as a vocative ("hey boy, sit", "walk forward, buddy").
-_VOCATIVES = frozenset({"boy", "girl", "doggy", "friend", "guy", "buddy", "pal", "mate",
-                        "pupper", "puppy", "doggo", "pup"})
-_GREETING_GLUE = frozenset({"to", "at", "the", "my", "your", "our", "all", "and", "a"})
 # One corrector for every RuleParser (the guard's too): its index is built on the first slip.
 _SPELLER = vocabulary_corrector()
 
@@ -112,10 +109,12 @@ class RuleResult:
     ``reason`` is None when the commands are what the person asked for (an explicit "stop" too);
     otherwise the plan is exactly ``(STOP,)`` and ``reason`` / ``category`` say why, for the CLI.
 
-    ``verified`` is True when every word was accounted for (a command phrase, direction, count,
-    connective or a harmless filler word): only then is the reading, refusal or plan, a complete
-    understanding. ``unknown`` names the words that were not; ``understood`` is the plan the known
-    words made (what a person is told was understood), ``corrections`` the spellings corrected.
+    ``verified`` is True when no veto applies, the whole utterance derives from the command
+    grammar (``pupper_bt/data/grammar.yaml``) and the grammar's plan is this reading's plan (both
+    ask for these commands, or both for none): only then is the reading, refusal or plan, a
+    complete understanding. ``unknown`` names the words the grammar could not place;
+    ``understood`` is the plan this reader made of the request all the same (what a person is
+    told was understood), ``corrections`` the spellings corrected.
     """
 
     commands: tuple[Command, ...]
@@ -175,6 +174,8 @@ class RuleParser:
             command.value: config.spec(command).phrases for command in config.enabled
             if not command.builtin and config.spec(command).phrases}
         self._lexicon = V.build_lexicon(commands=added)[0] if added else V.LEXICON
+        self._grammar = grammar_reader(tuple(sorted(
+            (phrase, name) for name, phrases in added.items() for phrase in phrases)))
 
     def __repr__(self) -> str:
         return f"RuleParser(max_commands={self.max_commands})"
@@ -216,7 +217,7 @@ class RuleParser:
         problems: list[tuple[str, str]] = []
         events = read_events(tokens, problems, self.max_commands, self._lexicon)
         problems += window_checks(tokens)
-        result = self._plan(sentences(events), problems, _unknown_words(events))
+        result = self._plan(sentences(events), problems, self._grammar.read(tokens))
         if corrections:
             result = replace(result, corrections=tuple(corrections.items()))
         return result
@@ -242,7 +243,7 @@ class RuleParser:
                 fixed[tokens[i]] = word
                 trial[i] = word
             reading = self._read(trial, fixed)
-            if reading.category in _VETOES or reading.verified and reading.refused:
+            if reading.refused and reading.category != UNKNOWN:
                 return result  # it may have said something refused ("dont", "turn"): no guess
             if reading.verified:
                 readings.setdefault(tuple(reading.names), (reading, fixed))
@@ -251,7 +252,7 @@ class RuleParser:
         return next(iter(readings.values()))[0]
 
     def _plan(self, sentences: list[tuple[bool, list[Clause]]],
-              problems: list[tuple[str, str]], unknown: tuple[list[str], list[str]]) -> RuleResult:
+              problems: list[tuple[str, str]], derived: Derived) -> RuleResult:
         """Clauses -> ordered steps (reordering, corrections, repeats), then the verdict."""
         steps: list[_Step] = []
         clause_problems: list[tuple[str, str]] = []
@@ -340,15 +341,16 @@ class RuleParser:
                         last.extra += 1
             if held is not None:
                 steps.append(held)
-        return self._verdict(steps, problems + clause_problems, flags, unknown)
+        return self._verdict(steps, problems + clause_problems, flags, derived)
 
     def _verdict(self, steps: list[_Step], problems: list[tuple[str, str]],
-                 flags: dict[str, bool], unknown: tuple[list[str], list[str]]) -> RuleResult:
+                 flags: dict[str, bool], derived: Derived) -> RuleResult:
         """The strongest problem refuses; otherwise the commands; otherwise why there are none.
 
-        Unknown words refuse too (after every other problem): the reading is then unverified.
-        A person or animal named in a request that moves the robot is unknown as well: the words
-        say nothing of where they are.
+        The reading is verified only when no veto applies, the grammar derives the whole
+        utterance and its plan is this reader's plan (both ask for these commands, or both for
+        none). An unverified reading that would move the robot is refused, naming the words the
+        grammar could not place and what this reader understood.
         """
         total = sum(step.size() for step in steps)
         if total > self.max_commands:
@@ -358,17 +360,30 @@ class RuleParser:
             else []
         if not commands and flags["greet"] and not flags["question"]:
             commands = ["WAVE"]
-        words, beings = unknown
-        if beings and _MOTIONS.intersection(commands):
-            words = words + beings
-        words = list(dict.fromkeys(words))
         understood = tuple(Command(c) for c in commands)
-        if words:
-            shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
-            knew = ", ".join(commands) if commands else "no command"
-            problems.append((UNKNOWN, f"I don't know {shown} (I understood: {knew}); say it with "
-                             "the words the robot knows"))
-        extra = {"verified": not words, "unknown": tuple(words), "understood": understood}
+        words = list(derived.unknown)
+        vetoed = any(cat in _VETOES for cat, _ in problems)
+        refuses = bool(problems) or not commands
+        plan = derived.plan
+        verified = not vetoed and plan is not None and (
+            plan.refusal is not None if refuses else
+            plan.refusal is None and list(plan.commands) == commands)
+        knew = ", ".join(commands) if commands else "no command"
+        shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
+        if not verified and not vetoed and (commands or words and not any(
+                flags[f] for f in ("question", "cancelled", "negated"))):
+            if words:
+                why = f"I don't know {shown}"
+            elif plan is not None and plan.refusal is None:
+                why = f"two readings disagree (the grammar reads {', '.join(plan.commands)})"
+            elif plan is not None:
+                why = f"read whole, it {REFUSAL_REASONS[plan.refusal]}"
+            elif derived.ambiguous:
+                why = "it can be read more than one way"
+            else:
+                why = "it does not read as a whole command"
+            problems.append((UNKNOWN, f"{why} (I understood: {knew})"))
+        extra = {"verified": verified, "unknown": tuple(words), "understood": understood}
         for category in _PRECEDENCE:
             for cat, detail in problems:
                 if cat == category:
@@ -384,15 +399,6 @@ class RuleParser:
         return _refuse(NOTHING, None, **extra)
 
 
-def _set_off(events: list[Ev], i: int) -> bool:
-    """True when the word at ``i`` stands alone between boundaries (or a greeting): a vocative."""
-    before = events[i - 1] if i else None
-    after = events[i + 1] if i + 1 < len(events) else None
-    return (before is None or before.kind in (V.BOUND, V.GREET)
-            or before.kind == WORD and before.value in ("ok", "okay", "good", "hey")) \
-        and (after is None or after.kind == V.BOUND)
-
-
 def _recount(step: _Step, count: int) -> None:
     """A correction's count replaces every count the step had."""
     for unit in step.units:
@@ -405,33 +411,6 @@ def _refuse(category: str, detail: str | None, **extra) -> RuleResult:
     if category in (TOO_LONG, INTERNAL):
         extra["verified"] = False
     return RuleResult((Command.STOP,), reason, category, **extra)
-
-
-def _unknown_words(events: list[Ev]) -> tuple[list[str], list[str]]:
-    """(words in no phrase and not harmless, people or animals named) for the verification."""
-    words: list[str] = []
-    beings: list[str] = []
-    greeted = False  # right after a greeting: "greet me", "wave to the kids" name whom, not where
-    for i, ev in enumerate(events):
-        if ev.kind != WORD:
-            greeted = ev.kind == V.GREET or ev.kind == V.ACT and ev.value == ("WAVE",)
-            continue
-        word = str(ev.value)
-        if greeted and word in V.LIVING:
-            continue
-        if word in _VOCATIVES and _set_off(events, i):
-            continue  # "walk forward, boy": the robot addressed, not a person to walk to
-        if word not in _GREETING_GLUE:
-            greeted = False
-        if len(word) == 1 and unicodedata.category(word) in ("So", "Sk"):
-            beings.append(word)  # an emoji: like a name, harmless in a gesture, unknown in a motion
-        elif not is_plain_word(word):
-            words.append(word)
-        elif word in V.LIVING:
-            beings.append(word)
-        elif word not in V.HARMLESS:
-            words.append(word)
-    return words, beings
 
 
 def _preview(text: object) -> str:

@@ -5,9 +5,11 @@ normalised tokens (lower case, apostrophes dropped: "don't" is ``dont``); at eac
 parser takes the *longest* phrase that matches, so "step on" (harm) beats "step" (walk), "never mind"
 (cancel) beats "never" (negation) and "go ahead and" (filler) beats "go ahead" (walk forward).
 
-Each phrase maps to one :class:`Entry` (a kind and a value). Adding a synonym means adding a word to
-a line below; :func:`build_lexicon` refuses a phrase listed twice, so two meanings can never fight
-silently. Words in no phrase are ignored (that is how filler like "um", "Pupper" or "for me" goes).
+Each phrase maps to one :class:`Entry` (a kind and a value). Adding a synonym means adding a word
+to a line below (for a posture, a gesture or a stop: a line of ``pupper_bt/data/grammar.yaml``, the
+one home of those phrases, which :func:`_grammar_commands` reads); :func:`build_lexicon` refuses a
+phrase listed twice, so two meanings can never fight silently. Words in no phrase are ignored (that
+is how filler like "um", "Pupper" or "for me" goes).
 
 Besides the phrase table there are a few token *sets* used for short-window checks that phrases
 cannot express compactly: "into/toward ... wall" (collision), "off ... table" (fall), "on ... cat"
@@ -75,30 +77,35 @@ _TL, _TR = ("TURN_LEFT",), ("TURN_RIGHT",)
 _AROUND = ("TURN_LEFT", "TURN_LEFT")              # a turn command is a quarter turn (see rules.py)
 _CIRCLE = ("TURN_LEFT",) * 4
 
+# Lists of the command grammar (pupper_bt/data/grammar.yaml) whose phrases this table reads from
+# it, their one home: whole commands (phrase -> command names), verbs (-> a MOVE or TURN event)
+# and greetings.
+GRAMMAR_COMMAND_LISTS = ("posture", "gesture", "stop")
+GRAMMAR_VERB_LISTS = {"walk_verb": (MOVE, "forward"), "move_verb": (MOVE, None),
+                      "turn_verb": (TURN, None), "greeting": (GREET, None)}
+
+
+def _grammar_commands() -> tuple[tuple[str, object, str], ...]:
+    """The greetings, postures, gestures, stops and verbs of the command grammar as lines of the
+    phrase table (a walking verb walks forward unless a direction follows, as in the grammar)."""
+    from .grammar import default_grammar  # grammar.py imports nothing of the parser: no cycle
+
+    grammar = default_grammar()
+    by_value: dict[tuple[str, ...], list[str]] = {}
+    for name in GRAMMAR_COMMAND_LISTS:
+        for phrase, value in grammar.list_values(name).items():
+            names = (value,) if isinstance(value, str) else tuple(value)  # type: ignore[arg-type]
+            by_value.setdefault(names, []).append(phrase)
+    lines = [(ACT, names, " | ".join(phrases)) for names, phrases in by_value.items()]
+    lines += [(kind, value, " | ".join(grammar.list_values(name)))
+              for name, (kind, value) in GRAMMAR_VERB_LISTS.items()]
+    return tuple(lines)
+
+
 _TABLE: tuple[tuple[str, object, str], ...] = (
     # --- the commands -------------------------------------------------------------------------
-    (ACT, ("WAVE",), "wave | waves | waving | waved | wave hello | wave hi | wave goodbye | wave bye"
-     " | say hello | say hi | say hey | say howdy | say hiya | say goodbye | say bye | say good morning"
-     " | say good afternoon | say good evening | say good night | say goodnight | say hello to"
-     " | greet | greets | greeting | greeted | give a wave | give me a wave | give us a wave"
-     " | give them a wave | a wave | wave at me | wave to me | wave your paw | wave a paw"
-     " | wave your hand"),
-    (GREET, None, "hello | hi | hey | howdy | hiya | greetings | good morning | good afternoon"
-     " | good evening | goodbye | bye | bye bye | see you | farewell | hey there | hi there"
-     " | hello there | good night | goodnight | see ya | cheers"),
-    (ACT, ("SIT",), "sit | sits | sitting | sat | sit down | sits down | sitting down | sat down"
-     " | sit back down | sit up | sit still | take a seat | have a seat | grab a seat | be seated"
-     " | seat yourself | sit yourself down | stay seated | stay sitting | stay down | sit tight"),
-    (ACT, ("STAND",), "stand | stands | standing | stood | stand up | stands up | standing up"
-     " | stood up | stand back up | stand tall | stand up tall | stand up straight | stand upright"
-     " | stand on all fours | get up | get back up | gets up | getting up | rise | rise up | arise"
-     " | get on your feet | get back on your feet | get to your feet | on your feet"
-     " | up on your feet | back on your feet | straighten up"),
-    (ACT, ("STOP",), "stop | stops | stopped | halt | halts | freeze | hold still | hold it"
-     " | hold your position | hold position | stay | stay still | stay put | stay there | stay here"
-     " | stand still | keep still | be still | whoa | woah | enough | thats enough | quit it | cease"
-     " | pause | emergency stop | e stop | estop | stop right there | stop it | stop that"
-     " | take a break"),
+    # (greetings, postures, gestures and stops: read from the command grammar, see
+    # _grammar_commands())
     (ACT, ("MOVE_BACKWARD",), "back up | backs up | backing up | back off | back away | backpedal"
      " | retreat | go in reverse | move in reverse | drive in reverse"),
     (ACT, ("MOVE_BACKWARD", "MOVE_FORWARD"), "back and forth | backwards and forwards"),
@@ -108,16 +115,10 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | a right | turn to the right"),
     (ACT, _AROUND, "turn around | turns around | turning around | turn round | turn back"
      " | spin around | spin round | about face | u turn | uturn | face the other way"
-     " | turn the other way | half turn | a half turn | half a turn"),
+     " | turn the other way | half turn | a half turn | half a turn | about turn | one eighty"),
     (ACT, _CIRCLE, "full circle | a full circle | in a circle | a circle | full turn | a full turn"
      " | full rotation | a full rotation | complete turn | all the way around"),
-    (MOVE, "forward", "walk | walks | walking | walked | march | marching | advance | advances"
-     " | proceed | stroll | trot | trotting | step | take a step | take one step | shuffle"
-     " | creep | amble | saunter | mosey | pace forward"),
-    (MOVE, None, "move | moves | moving | moved | go | goes | going | went | head | heads | drive"
-     " | travel | come | shift | scoot | get moving | move it"),
-    (TURN, None, "turn | turns | turning | turned | pivot | pivots | pivoting | rotate | rotates"
-     " | rotating | spin | spins | spinning | swivel | face | veer | bank | steer | twist | swing"),
+    # (the verbs of walking, moving and turning: read from the command grammar too)
     (DIR, ("forward", True), "forward | forwards | ahead | onward | onwards | straight ahead"
      " | straight forward | to the front | fwd | fwds | for word | for words | for ward | for wards | foreword"
      " | fore word | four word | four words | forewords"),
@@ -263,7 +264,10 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | are you able to | is it possible to | is it possible for you to | if you can"
      " | if you could | if possible | when youre ready | when you are ready | when ready"
      " | make sure to | make sure you | be sure to | remember to | dont forget to"
-     " | do not forget to | show me | let me see you | i want to see you"),
+     " | do not forget to | show me | let me see you | i want to see you | if you dont mind"
+     " | if you wouldnt mind | do you think you could | do you think you can | could i get you to"
+     " | can i get you to | can i ask you to | could i ask you to | is it okay if you"
+     " | is it ok if you | i was wondering if you could | would it be possible for you to"),
     (SKIP, None, "right now | right away | all right | thats right | youre right | right here"
      " | right there | left paw | right paw | left hand | right hand | left leg | right leg"
      " | left foot | right foot | left arm | right arm | front paw | at once | at a time"
@@ -375,8 +379,11 @@ HARMLESS = frozenset({
 })
 
 
+_COMMAND_TABLE = _grammar_commands() + _TABLE
+
+
 def build_lexicon(
-    table: tuple[tuple[str, object, str], ...] = _TABLE,
+    table: tuple[tuple[str, object, str], ...] = _COMMAND_TABLE,
     *,
     commands: Mapping[str, tuple[str, ...]] | None = None,
 ) -> tuple[dict[str, tuple[tuple[tuple[str, ...], Entry], ...]], int]:
