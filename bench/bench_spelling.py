@@ -15,7 +15,10 @@ agree; what differs is speed, start-up cost and what they bring along. Measured 
   (real word, tie, too far).
 - **real English words** not in the vocabulary, from Debian's wamerican list (independent of the
   symspellpy dictionary the corrector uses): every correction of one is a false correction.
-- the threshold of "real word" (:data:`COMMON_WORD_MIN_COUNT`), swept, on both measures.
+- the threshold of "real word" (a count in symspellpy's dictionary), swept, on both measures.
+- **real words inside a request**: every wamerican word W (3+ letters, not ours) in "trot forward W"
+  through the whole rule parser, the speller and the reading by context: a W the record shows as
+  corrected is a real word read as another, and a verified one moved the robot for it.
 
 Latency is one ``correct()`` on a token not seen before (no cache), on this machine's monotonic
 clock: a typo (which needs the index) or a real word that is not ours (which stops at the real-word
@@ -146,6 +149,30 @@ def _import_once(module: str) -> float:
     raise RuntimeError(f"no import time for {module}")
 
 
+def in_request(rng: random.Random) -> None:
+    """Real English words read as another word inside a request, by the whole rule parser."""
+    from pupper_bt.parsers.rules import RuleParser
+
+    if not WAMERICAN.exists():
+        print("\nreal words inside a request: skipped (apt-get install wamerican)")
+        return
+    vocab = S.vocabulary_words()
+    words = sorted({w for w in WAMERICAN.read_text(encoding="utf-8").split()
+                    if w.isascii() and w.isalpha() and w.islower() and len(w) >= 3
+                    and w not in vocab})
+    parser, changed = RuleParser(), []
+    for word in words:
+        result = parser.parse(f"trot forward {word}")
+        fixed = dict(result.corrections).get(word)
+        if fixed is not None:
+            changed.append((word, fixed, result.verified))
+    verified = [f"{w}->{f}" for w, f, v in changed if v]
+    print(f"\nreal words read as another inside 'trot forward W' (every wamerican word of 3+ "
+          f"letters not ours): {len(changed)} of {len(words)} ({pct(len(changed), len(words))}), "
+          f"{len(verified)} of them verified" + (", e.g. " + ", ".join(
+              rng.sample(verified, min(10, len(verified)))) if verified else ""))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sample", type=int, default=3000, help="two-slip typos to generate")
@@ -250,6 +277,8 @@ def main(argv: list[str] | None = None) -> int:
     if falsely:
         print("real words corrected at the shipped threshold, e.g.: " + ", ".join(
             f"{w}->{corrector.correct(w)}" for w in rng.sample(falsely, min(10, len(falsely)))))
+
+    in_request(rng)
 
     ours = sorted(w for w in vocab if len(w) >= 4 and w.isalpha())
     for label, words in (("a real English word (symspellpy dictionary)", real),
