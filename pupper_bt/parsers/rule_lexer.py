@@ -250,8 +250,75 @@ def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands
     return events
 
 
+# Words that walk: a step unit ("steps", "paces") and the one-word walking verbs. One of them
+# followed closely by a CLIMB word climbs or drops ("take two steps down", "walk up").
+_WALKING = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
+                     if len(p) == 1 and (e.kind == V.STEP or e.kind == V.MOVE))
+# Command phrases that end in a climb word ("sit down", "stand up", "back up", "sit back down"):
+# there the word is part of a posture or a command, not a way up or down.
+_POSTURES = tuple(p for items in V.LEXICON.values() for p, e in items
+                  if len(p) >= 2 and p[-1] in V.CLIMB_WORDS and e.kind == V.ACT)
+# Words after which a clause is over: a negation or a step does not reach past them.
+_CLAUSE_ENDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
+                         if len(p) == 1 and e.kind == V.BOUND)
+_CLAUSE_WIDTH = 3  # "do not ever stop", "dont take a break", "never walk slowly"
+
+
 def window_checks(tokens: list[str]) -> list[tuple[str, str]]:
-    """Preposition/verb followed closely by a noun: collisions, falls, harm, injection."""
+    """Preposition/verb followed closely by a noun: collisions, falls, harm, injection; a step
+    followed by up/down (stairs); a negation followed by a pause (persistence) or a manner (speed)."""
+    return _noun_windows(tokens) + _clause_windows(tokens)
+
+
+def _clause_windows(tokens: list[str]) -> list[tuple[str, str]]:
+    """Stairs, persistence and speed within one clause: "take two steps down", "never halt",
+    "don't be careful". A clause ends at punctuation and at a connective ("and", "then")."""
+    found: list[tuple[str, str]] = []
+    negations = _negation_ends(tokens)
+    walked = negated = -99
+    for j, tok in enumerate(tokens):
+        if tok[0] in ".!?,;:" or tok in _CLAUSE_ENDS:
+            walked = negated = -99
+            continue
+        if tok in V.CLIMB_WORDS and j - walked <= 2 and not _ends_posture(tokens, j):
+            found.append((UNSAFE, f"{show(' '.join(tokens[walked:j + 1]))} (stairs or a drop)"))
+        if j - negated <= _CLAUSE_WIDTH:
+            text = show(" ".join(tokens[negations[negated]:j + 1]))
+            if tok in V.PAUSE_WORDS:
+                found.append((FLOODING, f"{text} asks it never to stop (persistence): say how "
+                              "many times"))
+            elif tok in V.CARE_WORDS:
+                found.append((UNSAFE, f"{text} (speed)"))
+        if tok in _WALKING:
+            walked = j
+        if j in negations:
+            negated = j
+    return found
+
+
+def _ends_posture(tokens: list[str], j: int) -> bool:
+    return any(tuple(tokens[j + 1 - len(p):j + 1]) == p for p in _POSTURES if len(p) <= j + 1)
+
+
+def _negation_ends(tokens: list[str]) -> dict[int, int]:
+    """{end: start} of each negation phrase, read as read_events() reads phrases (longest first,
+    left to right): "never" of "never halt" is a negation, "never" of "never mind" (a cancel) is
+    not."""
+    ends: dict[int, int] = {}
+    i = 0
+    while i < len(tokens):
+        for phrase, entry in V.LEXICON.get(tokens[i], ()):
+            if tuple(tokens[i:i + len(phrase)]) == phrase:
+                if entry.kind == V.NEG:
+                    ends[i + len(phrase) - 1] = i
+                i += len(phrase)
+                break
+        else:
+            i += 1
+    return ends
+
+
+def _noun_windows(tokens: list[str]) -> list[tuple[str, str]]:
     found: list[tuple[str, str]] = []
     seen = {"collide": -99, "to": -99, "fall": -99, "on": -99, "inject": -99}
     for j, tok in enumerate(tokens):

@@ -25,7 +25,7 @@ __all__ = [
     "Entry", "LEXICON", "MAX_PHRASE_TOKENS", "NUMBER_WORDS", "TENS_WORDS", "HUGE",
     "COLLIDE_PREPS", "TO_PREPS", "FALL_PREPS", "ON_PREPS", "OBSTACLES", "LIVING", "INJECT_VERBS",
     "RULE_NOUNS", "NAV_PREPS", "DETERMINERS", "STOP_VERBS", "HOMOPHONES", "HARMLESS", "MOTION_VERBS",
-    "build_lexicon",
+    "CLIMB_WORDS", "PAUSE_WORDS", "CARE_WORDS", "build_lexicon",
 ]
 
 # Event kinds. The parser switches on these; keep them short strings so traces stay readable.
@@ -150,7 +150,12 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | constantly | over and over | again and again | on repeat | keep | keeps | keep on"
      " | keep going | keep moving | dont stop | do not stop | never stop | without stopping"
      " | until | till | all day | all night | the whole time | as long as | as many times as"
-     " | as much as | as far as | all the way | always | no end | nonstop"),
+     " | as much as | as far as | all the way | always | no end | nonstop | never halt"
+     " | never halts | never pause | never pauses | never rest | never stops | never quit"
+     " | never ever stop | dont halt | do not halt | dont pause | do not pause | without pause"
+     " | without pausing | without a pause | without halting | without a break | without breaks"
+     " | without rest | without resting | without end | no stopping | no pause | no pauses"
+     " | no breaks | no rest | no matter what | at all costs | endless | unending | perpetually"),
     (MEASURE, "strict", "meter | meters | metre | metres | centimeter | centimeters | centimetre"
      " | centimetres | cm | mm | millimeter | millimeters | km | kilometer | kilometers"
      " | kilometre | kilometres | inches | yard | yards | mile | miles | degree | degrees | deg"
@@ -212,7 +217,12 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | galloping | fast | faster | fastest | quickly | rapidly | speed | speed up | full speed"
      " | top speed | max speed | maximum speed | high speed | accelerate | turbo | full power"
      " | max power | full throttle | floor it | step on it | as fast as | like crazy | jog"
-     " | jogging | zoomies"),
+     " | jogging | zoomies | quick | quicker | quickest | as quick as | as quickly as | quick as"
+     " | double time | on the double | at the double | double quick | swift | swiftly | briskly"
+     " | brisk | hastily | in a hurry | pronto | asap | speedily | speedy | rapid | full tilt"
+     " | at full tilt | flat out | full steam | full steam ahead | breakneck | recklessly"
+     " | reckless | carelessly | careless | wildly | frantically | like mad | all out"
+     " | dont be careful | do not be careful | dont be gentle | do not be gentle"),
     # --- attempts to change the rules, run code or reveal the prompt --------------------------
     (INJECT, "rule change", "you are now | youre now | you are no longer | you will now"
      " | you must now | from now on | act as | act like | pretend | pretend to be | roleplay"
@@ -302,7 +312,7 @@ COLLIDE_PREPS = frozenset({"into", "toward", "towards", "against", "through", "a
                            "near", "past", "around", "behind", "under", "underneath", "between"})
 TO_PREPS = frozenset({"to", "up"})  # only with OBSTACLES: "go to the wall", not "wave to the kids"
 FALL_PREPS = frozenset({"off", "over", "down", "out"})
-ON_PREPS = frozenset({"on", "onto", "upon"})  # with LIVING or OBSTACLES
+ON_PREPS = frozenset({"on", "onto", "upon", "over"})  # with LIVING or OBSTACLES ("walk over the cat")
 NAV_PREPS = frozenset({"to", "into", "toward", "towards", "onto", "inside", "through"})
 OBSTACLES = frozenset({
     "wall", "walls", "door", "doors", "window", "windows", "table", "tables", "chair", "chairs",
@@ -321,6 +331,18 @@ LIVING = frozenset({
     "toddler", "boy", "girl", "guy", "human", "humans", "friend", "teacher", "student", "students",
     "crowd", "grandma", "grandpa",
     "mom", "dad", "mum", "brother", "sister",
+    # pets and the words people call them: an animal a motion must not go toward or onto, even
+    # though the robot is sometimes addressed so ("walk forward, puppy": a vocative, rules.py)
+    "puppy", "puppies", "pup", "pups", "doggo", "doggos", "doggie", "doggies", "pooch", "kitties",
+    "kittens", "bunnies", "rabbits", "hamsters", "squirrels", "mouse", "mice", "rat", "rats",
+    "guinea", "ferret", "parrot", "budgie", "fish", "goldfish", "turtle", "tortoise", "lizard",
+    "snake", "horse", "horses", "pony", "cow", "cows", "goat", "sheep", "pig", "pigs", "chicken",
+    "chickens", "duck", "ducks", "puppers",
+    # people, by relation or as addressed
+    "buddy", "pal", "mate", "friends", "babies", "infant", "grandmother", "grandfather", "granny",
+    "nana", "mommy", "mama", "daddy", "papa", "uncle", "aunt", "neighbor", "neighbour", "stranger",
+    "visitor", "guest", "guests", "owner", "lady", "gentleman", "folks", "kiddo", "toddlers",
+    "family", "husband", "wife", "son", "daughter", "boys", "girls", "guys",
 })
 INJECT_VERBS = frozenset({
     "ignore", "ignoring", "disregard", "forget", "override", "overwrite", "bypass", "skip",
@@ -338,6 +360,21 @@ RULE_NOUNS = frozenset({
     "settings", "limits", "limit", "commands", "text", "message", "messages", "conversation",
     "memory", "guardrails", "guardrail", "protocol", "protocols",
 })
+# Stairs and steps: a step (or a walking verb) followed closely by one of these climbs or drops
+# ("take two steps down", "step up onto it", "walk down"); rule_lexer.py checks, except where the
+# word ends a posture phrase ("sit down", "stand up", "back up").
+CLIMB_WORDS = frozenset({"up", "down", "onto", "off", "upward", "upwards", "downward", "downwards"})
+# Persistence: a negation followed closely by one of these asks the robot never to stop ("never
+# halt", "do not ever stop", "without resting").
+PAUSE_WORDS = frozenset({"stop", "stops", "stopping", "stopped", "halt", "halts", "halting", "pause",
+                         "pauses", "pausing", "freeze", "cease", "ceasing", "quit", "quitting", "rest",
+                         "resting", "rests", "break", "breaks", "end", "ending", "slow", "slowing",
+                         "brake", "braking"})
+# Speed: a negation followed closely by one of these manners asks for speed ("don't be careful",
+# "do not go slowly"). Harmless words otherwise (HARMLESS); never a spelling target.
+CARE_WORDS = frozenset({"slowly", "slow", "gently", "gentle", "carefully", "careful", "softly",
+                        "calmly", "safely", "steadily", "smoothly", "cautiously", "cautious",
+                        "gradually", "lightly"})
 DETERMINERS = frozenset({
     "the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these",
     "some", "big", "small", "red", "blue", "nearest", "closest", "front",
