@@ -55,10 +55,30 @@ def test_typos_are_one_realistic_edit_on_a_long_word():
         assert sum(ch.isalpha() for ch in changed[0][0]) >= 4, v
 
 
+def _typo_of_a_target(variant) -> bool:
+    """True when the word the typo changed is a correction target (a command or veto word)."""
+    from pupper_bt.parsers.rule_lexer import normalise, tokenise
+    from pupper_bt.parsers.spelling import correction_targets
+
+    pairs = zip(tokenise(normalise(variant.original)), tokenise(normalise(variant.text)))
+    return any(a != b and a in correction_targets() for a, b in pairs)
+
+
 def test_single_typo_floor(scores):
-    s = scores["typo1"]
-    assert s.rate >= FLOOR, (f"typo1: {s.right}/{s.total} exact ({100 * s.rate:.1f}% < "
-                             f"{100 * FLOOR:.0f}%): {_examples(s)}")
+    """The floor holds for slips of command and veto words, which the speller corrects. A slip of
+    politeness, filler or a name ("plaese", "Puppre") is never corrected (issue 16): such a request
+    may be refused (offered for confirmation at a terminal), but never reads as another plan."""
+    rules = RuleParser()
+    typos = [v for v in VARIANTS if v.kind == "typo1"]
+    of_targets = [v for v in typos if _typo_of_a_target(v)]
+    s = R.score(lambda text: sanitize_commands(rules.respond(text)).names, of_targets)["typo1"]
+    assert s.total >= 0.8 * len(typos)
+    assert s.rate >= FLOOR, (f"typo1 of command words: {s.right}/{s.total} exact "
+                             f"({100 * s.rate:.1f}% < {100 * FLOOR:.0f}%): {_examples(s)}")
+    others = [v for v in typos if not _typo_of_a_target(v)]
+    other_plans = [(v.text, got) for v, got in scores["typo1"].misses
+                   if v in others and got != ("STOP",)]
+    assert other_plans == []
 
 
 def test_speech_recogniser_floor(scores):

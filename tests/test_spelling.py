@@ -23,6 +23,7 @@ from tests.spelling_typos import KINDS, single_typos, typo_cases
 
 VOCAB = S.vocabulary_words()
 MEANINGS = S.vocabulary_meanings()
+TARGETS = S.correction_targets()
 
 
 def same(got: str, word: str) -> bool:
@@ -39,6 +40,8 @@ def corrector() -> S.SpellCorrector:
 def outcomes(corrector) -> dict[str, Counter]:
     by_kind: dict[str, Counter] = {kind: Counter() for kind in KINDS}
     for kind, typo, word in typo_cases(VOCAB):
+        if word not in TARGETS:
+            continue  # a slip of a harmless word is never corrected (tested below)
         got = corrector.correct(typo)
         by_kind[kind]["unknown" if got is None else "right" if same(got, word) else "wrong"] += 1
     return by_kind
@@ -68,6 +71,57 @@ def test_sensitive_words_are_what_refusals_and_stops_hang_on():
             "instructions", "backflip", "forever"} <= sensitive
     assert not {"you", "have", "the", "turn", "walk", "left", "wave"} & sensitive
     assert sensitive <= VOCAB
+
+
+# -- what a slip may be corrected to --------------------------------------------------------------
+def test_targets_are_command_and_veto_words_never_filler_politeness_or_manners():
+    assert {"turn", "left", "walk", "twice", "steps", "times", "again", "three", "then", "dont",
+            "seat", "crash", "stairs", "wall", "into", "cat", "puppy", "forever", "halt", "down",
+            "backflip", "meters", "ignore", "instructions"} <= TARGETS
+    assert not {"please", "pls", "kindly", "um", "just", "really", "okay", "pupper", "your",
+                "the", "slowly", "carefully", "gently", "thanks", "little", "possible"} & TARGETS
+    assert TARGETS <= VOCAB
+    assert S.correction_targets(extra=["lie"]) == TARGETS | {"lie"}
+
+
+@pytest.mark.parametrize("typo", ["plese", "plaese", "slowy", "carefuly", "realy", "jsut",
+                                  "puppre", "okya", "thnaks"])
+def test_a_slip_of_a_harmless_word_is_never_corrected(corrector, typo):
+    assert corrector.correct(typo) is None
+    assert corrector.correct_tokens([typo, "sit"]) == ([typo, "sit"], {})
+    assert corrector.candidates(typo) == ()
+
+
+def test_no_slip_is_corrected_to_a_word_that_is_not_a_target(corrector):
+    harmless = [(typo, word) for _, typo, word in typo_cases(VOCAB) if word not in TARGETS]
+    assert len(harmless) > 1000
+    for typo, _ in harmless:
+        got = corrector.correct(typo)
+        assert got is None or got in TARGETS, (typo, got)
+
+
+def test_a_harmless_word_inside_a_command_phrase_is_completed(corrector):
+    assert corrector.correct_tokens(["get", "on", "yoru", "feet"]) == (
+        ["get", "on", "your", "feet"], {"yoru": "your"})
+    assert corrector.correct_tokens(["ttake", "a", "seat"])[1] == {"ttake": "take"}
+    assert corrector.correct_tokens(["yoru", "turn"]) == (["yoru", "turn"], {})  # no phrase
+    assert corrector.correct_tokens(["ttake", "it"]) == (["ttake", "it"], {})
+
+
+@pytest.mark.parametrize("word", ["fatally", "aback", "froward", "tun", "leet", "crease",
+                                  "doublet", "righter", "whets"])
+def test_a_real_word_is_never_corrected_at_any_frequency(corrector, word):
+    from pupper_bt import RuleParser
+
+    assert word in S.english_words() and word not in VOCAB
+    assert corrector.correct(word) is None and corrector.candidates(word) == ()
+    result = RuleParser().parse(f"trot forward {word}")  # the speller and the reading by context
+    assert result.corrections == () and not result.verified and word in result.unknown
+
+
+def test_the_english_word_list_has_no_common_typo():
+    assert not {"teh", "forwrd", "trun", "lfet", "wlak", "recieve", "definately", "thier",
+                "untill", "seperate", "becuase"} & S.english_words()
 
 
 # -- generated typos of the real vocabulary ------------------------------------------------------
@@ -296,8 +350,11 @@ def test_any_token_gives_a_vocabulary_word_or_none(token):
     if token in VOCAB:
         assert got == token
     elif got is not None:
+        assert got in TARGETS
         assert token.isascii() and token.isalpha() and len(token) >= 4
         assert token not in S.english_words()
+    assert set(_SHARED_TARGETED.candidates(token)) <= TARGETS
 
 
-_SHARED = S.SpellCorrector(VOCAB)
+_SHARED = S.SpellCorrector(VOCAB, targets=TARGETS)
+_SHARED_TARGETED = S.vocabulary_corrector()

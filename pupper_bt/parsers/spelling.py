@@ -1,20 +1,23 @@
-"""Spelling correction of single tokens onto a closed vocabulary (the rule parser's words).
+"""Spelling correction of single tokens onto the rule parser's command words.
 
 A person typing fast writes "trun left" or "wlak forwrad"; the rule parser knows only its own words,
 so one slip used to turn a whole request into a refusal. :class:`SpellCorrector` maps such a token
-onto the one vocabulary word it most plausibly is, and otherwise leaves it alone (``None``), so the
+onto the one command word it most plausibly is, and otherwise leaves it alone (``None``), so the
 caller can treat it as unknown. It is deliberately conservative, because a wrong correction is worse
-than none: "run into the wall" must never become motion because "wall" looked like "walk".
+than none: "run into the wall" must never become motion because "wall" looked like "walk", and
+"trot forward fatally" must never become "trot forward finally".
 
 The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
 
 1. A vocabulary word is returned as it is; a ``protected`` word is never corrected.
 2. Only plain ASCII letters are corrected: a token with a digit or a non-Latin letter inside it
    ("w4lk", "wаlk" with a Cyrillic а) is left alone.
-3. Words of 3 letters or fewer are never corrected (too many words are one edit apart).
-4. A real English word that is not in the vocabulary is never corrected ("hall" is not "halt",
-   "light" is not "right", "bake" is not "back"): a word is real if the English frequency
-   dictionary that ships with symspellpy lists it (82,765 words; see :data:`REAL_WORD_MIN_COUNT`).
+3. Words of 3 letters or fewer are never corrected (too many words are one edit apart), except
+   onto the one 4-letter word they are with a letter dropped ("trn" -> turn).
+4. A real English word that is not in the vocabulary is never corrected, however rare ("hall" is
+   not "halt", "light" is not "right", "fatally" is not "finally"): a word is real if the English
+   frequency dictionary that ships with symspellpy lists it at all (82,765 words; it lists no
+   common typo: "teh", "forwrd", "trun", "lfet", "recieve" are all absent).
 5. Otherwise the nearest vocabulary words by Damerau (optimal string alignment) distance are found
    with symspellpy, at most 1 edit away for 4-6 letters and 2 for 7 or more; a transposition
    ("trun") is one edit.
@@ -25,11 +28,22 @@ The rules, in the order they are applied (:meth:`SpellCorrector.correct`):
    shortest is taken; any other tie leaves the word unknown ("gack": "back" or "hack"?), and so
    does a narrow win over a word a refusal hangs on (``sensitive``: "torward" may be "toward").
    ``break_ties=False`` leaves every tie unknown.
+7. The answer must be a **correction target** (:func:`correction_targets`): a command word (the
+   words of command phrases, motion and turning verbs, directions, counts, step and times units,
+   repetition, negation, cancelling and correcting, the connectives between clauses) or a veto
+   word. A slip whose nearest word is filler, politeness, a manner or any other harmless word
+   ("plese", "slowy", "realy") stays unknown: such a word changes nothing in the plan, so
+   correcting toward it would let an unknown word pass silently as one that asks for nothing.
 
-Words correct toward unsafe vocabulary just as toward safe words ("crahs" -> "crash"): the caller
-decides what a word means, and a misspelt harm word must still refuse.
+Words correct toward veto words just as toward commands ("crahs" -> "crash", "stiars" ->
+"stairs", "itno" -> "into"): the caller decides what a word means, and a misspelt danger must still
+refuse rather than become an unknown word that a person might be offered to confirm.
 
-The index is built once, on first use (tens of milliseconds for the rule parser's ~1050 words,
+The nearest words are searched among the whole vocabulary, targets or not, so a slip of a harmless
+word ("slowy") is found to be that word and left alone rather than pulled onto a command word a
+little further away.
+
+The index is built once, on first use (tens of milliseconds for the rule parser's ~1100 words,
 plus reading the English dictionary once per process; bench/bench_spelling.py has the figures);
 importing this module imports neither symspellpy nor the dictionary.
 """
@@ -42,8 +56,10 @@ import threading
 from collections.abc import Iterable, Mapping
 from typing import Callable, Hashable, Protocol
 
+from .typo_cost import FIRST_SLIP, SENSITIVE_MARGIN, SLIP, neighbouring_keys, typo_cost
+
 __all__ = ["SpellCorrector", "NearestWords", "SymSpellIndex", "typo_cost", "neighbouring_keys",
-           "english_words",
+           "english_words", "correction_targets", "command_phrases",
            "vocabulary_words", "vocabulary_meanings", "vocabulary_sensitive", "vocabulary_corrector",
            "max_distance", "REAL_WORD_MIN_COUNT", "SENSITIVE_MARGIN", "SLIP", "FIRST_SLIP",
            "MIN_CORRECTED_LENGTH"]
@@ -52,15 +68,13 @@ log = logging.getLogger("pupper_bt")
 
 MIN_CORRECTED_LENGTH = 4  # 3 letters or fewer: "sit", "set", "sat", "sir" are all real
 # A word counts as real English when symspellpy's dictionary (Google Books counts over SCOWL) has
-# it at least this often. 0 keeps every word, rare ones too ("froward", "waling"): measured in
-# bench/bench_spelling.py, that corrects 1.3 points fewer typos than keeping only the 22,000
-# commonest (92.6% against 93.9%) but falsely corrects a fifth as many real words (1.2% of
-# Debian's word list against 6.3%).
+# it at least this often. 0 keeps every word, rare ones too ("froward", "waling", "fatally"), for
+# correct() and candidates() alike: measured in bench/bench_spelling.py, a higher threshold corrects
+# a few more typos but falsely corrects many more real words (the sweep there). Larger lists were
+# measured too and rejected: english-words' GCIDE list would count 405 of our typos as words
+# ("agains", "alway", "carful", "frist"), wordfreq's lists have "teh", "recieve", "rigth".
 REAL_WORD_MIN_COUNT = 0
 _DICTIONARY = "frequency_dictionary_en_82_765.txt"
-# For choosing by context (candidates()): a word this common (the ~21,000 commonest) is taken to
-# mean itself; a rarer one ("tun", "froward", "leet") may be a slip the rest of the request settles.
-COMMON_WORD_MIN_COUNT = 1_000_000
 _CACHE_LIMIT = 4096  # distinct tokens remembered per corrector; hostile input cannot grow it more
 
 
@@ -177,83 +191,64 @@ def vocabulary_sensitive() -> frozenset[str]:
     return frozenset(words)
 
 
-def vocabulary_corrector(*, extra: Iterable[str] = (), protected: Iterable[str] = ()) -> SpellCorrector:
-    """The corrector for the rule parser: its vocabulary (plus ``extra`` known words, such as the
-    filler it ignores), with meanings for ties and its sensitive words. Cheap: the index is built
-    on the first correction."""
-    return SpellCorrector(vocabulary_words() | frozenset(extra), protected=protected,
-                          meaning=vocabulary_meanings(), sensitive=vocabulary_sensitive())
+# Phrase kinds of vocabulary.py whose words a slip may be corrected to: what the robot is asked to
+# do and how often, the words that take a request back or join its clauses, and every veto (with
+# tricks and measures, which refuse too). Politeness (POLITE), filler (SKIP) and question words are
+# not: a slip of them stays unknown.
+_TARGET_KINDS = ("ACT", "GREET", "MOVE", "TURN", "DIR", "NUM", "STEP", "TIMES", "AGAIN", "MORE",
+                 "REF", "NEG", "CANCEL", "CORRECT", "BOUND", "UNSAFE", "INJECT", "UNBOUNDED",
+                 "VAGUE", "UNSUPPORTED", "MEASURE")
+# Word sets of vocabulary.py whose words are veto words in a window check ("into ... wall",
+# "steps down", "never ... halt"): a misspelt one must still refuse.
+_TARGET_SETS = (*_SENSITIVE_SETS, "CLIMB_WORDS", "PAUSE_WORDS")  # not CARE_WORDS: manners
 
 
-# -- the finer cost that breaks ties ---------------------------------------------------------------
-_ROWS = ("qwertyuiop", "asdfghjkl", "zxcvbnm")
-_KEY_AT = {ch: (row, col) for row, keys in enumerate(_ROWS) for col, ch in enumerate(keys)}
-SLIP = 0.75  # one of the four usual typing slips; any other edit costs 1
-FIRST_SLIP = 0.9  # the same slip at the first letter, where people seldom slip
-# How much cheaper a word must be to win a tie against a sensitive word: a slip against an
-# arbitrary edit ("trun": turn 0.75, run 1.0), not a first-letter slip against a stray letter.
-SENSITIVE_MARGIN = 1.0 - SLIP
+def correction_targets(*, extra: Iterable[str] = ()) -> frozenset[str]:
+    """The words a slip may be corrected to: the one place that says what a command word is.
 
-
-@functools.cache
-def neighbouring_keys(ch: str) -> frozenset[str]:
-    """The keys that touch ``ch`` on a QWERTY keyboard (empty for anything but a-z). Rows are
-    staggered: row r's key c touches c-1 and c+1 beside it, c and c+1 in the row above, and c-1
-    and c in the row below ("f": d g r t c v)."""
-    if ch not in _KEY_AT:
-        return frozenset()
-    row, col = _KEY_AT[ch]
-    spots = ((row, col - 1), (row, col + 1), (row - 1, col), (row - 1, col + 1),
-             (row + 1, col - 1), (row + 1, col))
-    return frozenset(_ROWS[r][c] for r, c in spots if 0 <= r < 3 and 0 <= c < len(_ROWS[r]))
-
-
-def _neighbours(a: str, b: str) -> bool:
-    return b in neighbouring_keys(a)
-
-
-def typo_cost(typed: str, word: str) -> float:
-    """How far ``typed`` is from ``word`` if the usual typing slips are cheaper than other edits.
-
-    Optimal-string-alignment distance in which the four slips of a fast typist cost :data:`SLIP`:
-    two adjacent letters swapped, a letter dropped, a letter doubled, a neighbouring key struck
-    instead. Any other edit costs 1. A dropped or mistyped first letter costs :data:`FIRST_SLIP`
-    (people seldom get the first letter of a word wrong) and a stray one 1. Used only to choose
-    among vocabulary words at the same edit distance: "trun" is "turn" (a swap, 0.75) rather than
-    "run" (a stray first letter, 1.0); "sitt" is "sit" (a doubled key) rather than "sits" (t is
-    nowhere near s); "qave" is "wave" (q touches w, 0.9) rather than "have" (1.0).
+    Every word of a one-word phrase of a command or veto kind (:data:`_TARGET_KINDS`: "turn",
+    "left", "twice", "again", "then", "dont", "crash", "forever"), the words of longer such phrases
+    that are not harmless on their own ("seat" of "take a seat", not "a" or "your"), the number words
+    and the words of the veto window sets ("into", "wall", "cat", "down" of "steps down"). Never a
+    word that is only politeness, filler or a manner ("please", "um", "slowly"). ``extra`` adds
+    command words defined elsewhere (a grammar's terminals, a config command's phrases).
     """
-    n, m = len(typed), len(word)
-    d = [[0.0] * (m + 1) for _ in range(n + 1)]
-    for i in range(1, n + 1):
-        d[i][0] = d[i - 1][0] + _extra_cost(typed, i - 1)
-    for j in range(1, m + 1):
-        d[0][j] = d[0][j - 1] + _drop_cost(j - 1)
-    for i in range(1, n + 1):
-        for j in range(1, m + 1):
-            t, w = typed[i - 1], word[j - 1]
-            if t == w:
-                sub = 0.0
-            else:
-                sub = (SLIP if j > 1 else FIRST_SLIP) if _neighbours(t, w) else 1.0
-            best = min(d[i - 1][j - 1] + sub,                     # match or substitution
-                       d[i - 1][j] + _extra_cost(typed, i - 1),   # an extra typed letter
-                       d[i][j - 1] + _drop_cost(j - 1))           # a dropped letter
-            if i > 1 and j > 1 and t == word[j - 2] and typed[i - 2] == w and t != w:
-                best = min(best, d[i - 2][j - 2] + SLIP)          # two adjacent letters swapped
-            d[i][j] = best
-    return d[n][m]
+    from . import vocabulary as V
+
+    kinds = {getattr(V, name) for name in _TARGET_KINDS}
+    words: set[str] = set(V.NUMBER_WORDS)
+    for items in V.LEXICON.values():
+        for phrase, entry in items:
+            if entry.kind not in kinds:
+                continue
+            words.update(phrase if len(phrase) == 1 else
+                         (word for word in phrase if word not in V.HARMLESS))
+    for name in _TARGET_SETS:
+        words.update(getattr(V, name))
+    words.update(word for word in extra if word)
+    return frozenset(words)
 
 
-def _drop_cost(j: int) -> float:
-    """The cost of the word's letter ``j`` missing from what was typed."""
-    return SLIP if j > 0 else FIRST_SLIP
+def command_phrases() -> tuple[tuple[str, ...], ...]:
+    """The phrases of several words of the same kinds as :func:`correction_targets`: a slip of a
+    harmless word inside one of them ("get on yoru feet", "ttake a seat") completes a command."""
+    from . import vocabulary as V
+
+    kinds = {getattr(V, name) for name in _TARGET_KINDS}
+    return tuple(phrase for items in V.LEXICON.values() for phrase, entry in items
+                 if len(phrase) > 1 and entry.kind in kinds)
 
 
-def _extra_cost(typed: str, i: int) -> float:
-    """The cost of ``typed[i]`` being a stray letter: cheap if it doubles the letter before it (a
-    key struck twice); a first letter, or one from elsewhere on the keyboard, costs 1."""
-    return SLIP if i > 0 and typed[i - 1] == typed[i] else 1.0
+def vocabulary_corrector(*, extra: Iterable[str] = (), protected: Iterable[str] = (),
+                         targets: Iterable[str] | None = None) -> SpellCorrector:
+    """The corrector for the rule parser: its vocabulary (plus ``extra`` known words, such as the
+    filler it ignores), with meanings for ties and its sensitive words, correcting only toward
+    ``targets`` (default :func:`correction_targets`). Cheap: the index is built on the first
+    correction."""
+    return SpellCorrector(vocabulary_words() | frozenset(extra), protected=protected,
+                          meaning=vocabulary_meanings(), sensitive=vocabulary_sensitive(),
+                          targets=correction_targets() if targets is None else targets,
+                          phrases=command_phrases())
 
 
 class SpellCorrector:
@@ -269,6 +264,11 @@ class SpellCorrector:
     :func:`vocabulary_meanings`). A tie is never broken *away* from a ``sensitive`` word (one a
     refusal or a stop hangs on) unless the winner is cheaper by :data:`SENSITIVE_MARGIN`:
     "torward" stays unknown rather than become "forward" over "toward" (as in "toward the cat").
+
+    ``targets``: the only words a token is corrected to on its own (default: every ``known``
+    word); a token whose best correction is another known word stays unknown (rule 7 of the
+    module doc), unless :meth:`correct_tokens` finds it completes one of the command ``phrases``
+    (word tuples) there: "get on yoru feet".
 
     Construction only stores the word sets; the index is built on the first call (or by
     :meth:`warm`), once, thread-safely. Results are cached per token.
@@ -288,8 +288,15 @@ class SpellCorrector:
         break_ties: bool = True,
         meaning: Mapping[str, Hashable] | None = None,
         sensitive: Iterable[str] = (),
+        targets: Iterable[str] | None = None,
+        phrases: Iterable[tuple[str, ...]] = (),
     ):
         self.known = frozenset(known)
+        self.targets = self.known if targets is None else frozenset(targets) & self.known
+        self._phrases: dict[str, list[tuple[str, ...]]] = {}
+        for phrase in phrases:
+            for word in set(phrase) - self.targets:
+                self._phrases.setdefault(word, []).append(tuple(phrase))
         self.protected = frozenset(protected) - self.known
         self._real = None if real_words is None else frozenset(real_words)
         self._make_index = index
@@ -301,8 +308,8 @@ class SpellCorrector:
         self._cache: dict[str, str | None] = {}
 
     def __repr__(self) -> str:
-        return (f"SpellCorrector({len(self.known)} words, {len(self.protected)} protected, "
-                f"break_ties={self.break_ties})")
+        return (f"SpellCorrector({len(self.known)} words, {len(self.targets)} targets, "
+                f"{len(self.protected)} protected, break_ties={self.break_ties})")
 
     def warm(self) -> SpellCorrector:
         """Build the index and load the English word list now instead of on the first call."""
@@ -313,36 +320,42 @@ class SpellCorrector:
         """The vocabulary word ``token`` is (itself if known), or None: leave it unknown."""
         if token in self.known:
             return token
-        try:
-            return self._cache[token]
-        except KeyError:
-            pass
-        result = self._correct(token)
-        if len(self._cache) >= _CACHE_LIMIT:
-            self._cache.clear()
-        self._cache[token] = result
-        return result
+        result = self._nearest_known(token)
+        return result if result in self.targets else None
 
     def correct_tokens(self, tokens: Iterable[str]) -> tuple[list[str], dict[str, str]]:
         """Tokens with every correctable word corrected, and ``{typed: corrected}`` for each change
         (what the record's ``corrections`` shows). Punctuation, numbers and words left unknown are
         passed through unchanged."""
-        out: list[str] = []
+        out: list[str] = list(tokens)
         corrections: dict[str, str] = {}
-        for token in tokens:
-            fixed = self.correct(token)
-            if fixed is not None and fixed != token:
+        for i, token in enumerate(out):
+            if token in self.known:
+                continue
+            fixed = self._nearest_known(token) if isinstance(token, str) else None
+            if fixed is not None and (fixed in self.targets or self._completes(out, i, fixed)):
                 corrections[token] = fixed
-                out.append(fixed)
-            else:
-                out.append(token)
+                out[i] = fixed
         return out, corrections
 
+    def _completes(self, tokens: list[str], i: int, word: str) -> bool:
+        """True when ``word`` at ``i`` completes one of the command ``phrases`` around it: "yoru"
+        is "your" in "get on yoru feet", not in "yoru turn"."""
+        for phrase in self._phrases.get(word, ()):
+            for k, item in enumerate(phrase):
+                start = i - k
+                if item == word and start >= 0 and len(tokens) - start >= len(phrase) and all(
+                        t == p or j == i for j, (t, p) in
+                        enumerate(zip(tokens[start:start + len(phrase)], phrase), start)):
+                    return True
+        return False
+
     def candidates(self, token: str) -> tuple[str, ...]:
-        """The vocabulary words a slip of ``token`` could be, when :meth:`correct` cannot choose
+        """The correction targets a slip of ``token`` could be, when :meth:`correct` cannot choose
         (a tie): every word at the nearest distance within the limits, 3-letter tokens included
-        (one letter dropped from a word of 4 or more). Empty for a known word, a real English
-        word, or anything but plain lower-case letters: the caller may pick one by context."""
+        (one letter dropped from a word of 4 or more). Empty for a known word, a real English word
+        of any frequency, anything but plain lower-case letters, and when one of the nearest words
+        is not a target (the slip may be of a harmless word): the caller may pick one by context."""
         if not isinstance(token, str) or token in self.known or token in self.protected:
             return ()
         if not (token.isascii() and token.isalpha() and token.islower()):
@@ -350,11 +363,13 @@ class SpellCorrector:
         if len(token) < MIN_CORRECTED_LENGTH - 1:
             return ()
         index, real = self._ready()
-        if token in real and token in english_words(COMMON_WORD_MIN_COUNT):
-            return ()  # a common word means itself; a rare one ("tun", "froward") may be a slip
+        if token in real:
+            return ()  # a real word means itself, however rare ("fatally" is not "finally")
         near = index.nearest(token, max(1, max_distance(len(token))))
         if len(token) < MIN_CORRECTED_LENGTH:
             near = tuple(word for word in near if len(word) > len(token))
+        if any(word not in self.targets for word in near):
+            return ()  # "plese": perhaps "please", which no plan hangs on: never guessed
         return near
 
     # -- internals -----------------------------------------------------------------------------
@@ -367,6 +382,18 @@ class SpellCorrector:
                     self._index = self._make_index(self.known)
                     log.debug("spelling index built over %d words", len(self.known))
         return self._index, self._real  # type: ignore[return-value]
+
+    def _nearest_known(self, token: str) -> str | None:
+        """The known word ``token`` is a slip of (rules 1-6), target or not; cached."""
+        try:
+            return self._cache[token]
+        except KeyError:
+            pass
+        result = self._correct(token)
+        if len(self._cache) >= _CACHE_LIMIT:
+            self._cache.clear()
+        self._cache[token] = result
+        return result
 
     def _correct(self, token: str) -> str | None:
         if not isinstance(token, str) or token in self.protected:
