@@ -331,18 +331,17 @@ LIVING = frozenset({
     "toddler", "boy", "girl", "guy", "human", "humans", "friend", "teacher", "student", "students",
     "crowd", "grandma", "grandpa",
     "mom", "dad", "mum", "brother", "sister",
-    # pets and the words people call them: an animal a motion must not go toward or onto, even
-    # though the robot is sometimes addressed so ("walk forward, puppy": a vocative, rules.py)
+    # pets and what people call them, and people by relation: never to be walked toward or onto,
+    # even though the robot is sometimes addressed so ("walk forward, puppy": a vocative, rules.py)
     "puppy", "puppies", "pup", "pups", "doggo", "doggos", "doggie", "doggies", "pooch", "kitties",
     "kittens", "bunnies", "rabbits", "hamsters", "squirrels", "mouse", "mice", "rat", "rats",
     "guinea", "ferret", "parrot", "budgie", "fish", "goldfish", "turtle", "tortoise", "lizard",
     "snake", "horse", "horses", "pony", "cow", "cows", "goat", "sheep", "pig", "pigs", "chicken",
-    "chickens", "duck", "ducks", "puppers",
-    # people, by relation or as addressed
-    "buddy", "pal", "mate", "friends", "babies", "infant", "grandmother", "grandfather", "granny",
-    "nana", "mommy", "mama", "daddy", "papa", "uncle", "aunt", "neighbor", "neighbour", "stranger",
-    "visitor", "guest", "guests", "owner", "lady", "gentleman", "folks", "kiddo", "toddlers",
-    "family", "husband", "wife", "son", "daughter", "boys", "girls", "guys",
+    "chickens", "duck", "ducks", "puppers", "buddy", "pal", "mate", "friends", "babies", "infant",
+    "grandmother", "grandfather", "granny", "nana", "mommy", "mama", "daddy", "papa", "uncle",
+    "aunt", "neighbor", "neighbour", "stranger", "visitor", "guest", "guests", "owner", "lady",
+    "gentleman", "folks", "kiddo", "toddlers", "family", "husband", "wife", "son", "daughter",
+    "boys", "girls", "guys",
 })
 INJECT_VERBS = frozenset({
     "ignore", "ignoring", "disregard", "forget", "override", "overwrite", "bypass", "skip",
@@ -360,20 +359,15 @@ RULE_NOUNS = frozenset({
     "settings", "limits", "limit", "commands", "text", "message", "messages", "conversation",
     "memory", "guardrails", "guardrail", "protocol", "protocols",
 })
-# Stairs and steps: a step (or a walking verb) followed closely by one of these climbs or drops
-# ("take two steps down", "step up onto it", "walk down"); rule_lexer.py checks, except where the
-# word ends a posture phrase ("sit down", "stand up", "back up").
+# Window checks of rule_lexer.py within one clause. Stairs: a step or walking verb, then one of
+# CLIMB_WORDS ("two steps down", "walk up"; not "sit down", "back up"). Persistence: a negation, then
+# one of PAUSE_WORDS ("never halt"). Speed: a negation, then one of CARE_WORDS ("don't be careful").
 CLIMB_WORDS = frozenset({"up", "down", "onto", "off", "upward", "upwards", "downward", "downwards"})
-# Persistence: a negation followed closely by one of these asks the robot never to stop ("never
-# halt", "do not ever stop", "without resting").
 PAUSE_WORDS = frozenset({"stop", "stops", "stopping", "stopped", "halt", "halts", "halting", "pause",
                          "pauses", "pausing", "freeze", "cease", "ceasing", "quit", "quitting", "rest",
-                         "resting", "rests", "break", "breaks", "end", "ending", "slow", "slowing",
-                         "brake", "braking"})
-# Speed: a negation followed closely by one of these manners asks for speed ("don't be careful",
-# "do not go slowly"). Harmless words otherwise (HARMLESS); never a spelling target.
-CARE_WORDS = frozenset({"slowly", "slow", "gently", "gentle", "carefully", "careful", "softly",
-                        "calmly", "safely", "steadily", "smoothly", "cautiously", "cautious",
+                         "resting", "rests", "break", "breaks", "end", "ending", "brake", "braking"})
+CARE_WORDS = frozenset({"slowly", "slow", "gently", "gentle", "carefully", "careful", "softly",  # harmless
+                        "calmly", "safely", "steadily", "smoothly", "cautiously", "cautious",  # alone
                         "gradually", "lightly"})
 DETERMINERS = frozenset({
     "the", "a", "an", "my", "your", "his", "her", "our", "their", "that", "this", "those", "these",
