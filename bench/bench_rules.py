@@ -25,7 +25,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this checkout
 
 from pupper_bt import MockParser, MonotonicClock, RuleParser, sanitize_commands  # noqa: E402
+from pupper_bt.parsers.rule_lexer import normalise, tokenise  # noqa: E402
 from pupper_bt.parsers.rules import MAX_INPUT_CHARS  # noqa: E402
+from pupper_bt.parsers.spelling import correction_targets  # noqa: E402
 from tests.corpora import robustness  # noqa: E402
 
 HOSTILE = {
@@ -91,6 +93,18 @@ def main(argv: list[str] | None = None) -> int:
         s = scores[kind]
         print(f"| {kind} | {s.total} | {s.right}/{s.total} ({100.0 * s.rate:.1f}%) | "
               f"{s.stopped}/{s.must_stop} ({100.0 * s.stop_rate:.1f}%) |")
+    # The speller corrects slips of command and veto words only (issue 16): split typo1 by the word.
+    targets = correction_targets()
+    one = [v for v in variants if v.kind == "typo1"]
+    for label, chosen in (("typo1 of a command or veto word", True), ("typo1 of another word "
+                                                                       "(politeness, filler, names)", False)):
+        part = [v for v in one if any(a != b and a in targets for a, b in zip(
+            tokenise(normalise(v.original)), tokenise(normalise(v.text)))) == chosen]
+        s = robustness.score(lambda text: sanitize_commands(rules.respond(text)).names,
+                             part)["typo1"]
+        other = sum(got != ("STOP",) for _, got in s.misses)
+        print(f"| {label} | {s.total} | {s.right}/{s.total} ({100.0 * s.rate:.1f}%) | "
+              f"{s.stopped}/{s.must_stop}; another plan: {other} |")
     speech = [scores[k] for k in robustness.SPEECH]
     right, total = sum(s.right for s in speech), sum(s.total for s in speech)
     print(f"| speech (all {len(speech)} kinds) | {total} | {right}/{total} "

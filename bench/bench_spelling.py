@@ -182,9 +182,15 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     clock, rng = MonotonicClock(), random.Random(args.seed)
     vocab, sensitive = S.vocabulary_words(), S.vocabulary_sensitive()
+    targets = S.correction_targets()
     shipped_corrector = functools.partial(S.SpellCorrector, vocab, meaning=S.vocabulary_meanings(),
-                                          sensitive=sensitive)  # as vocabulary_corrector()
-    cases = typo_set(vocab, args.sample, rng)
+                                          sensitive=sensitive, targets=targets,
+                                          phrases=S.command_phrases())  # as vocabulary_corrector()
+    every_case = typo_set(vocab, args.sample, rng)
+    # The corrector is measured on slips of the words it corrects toward; slips of the others
+    # (politeness, filler, manners) must stay unknown, counted apart.
+    cases = [case for case in every_case if case[2] in targets]
+    others = [case for case in every_case if case[2] not in targets]
     english = real_words(vocab)
     start = clock.now()
     real = S.english_words()
@@ -192,7 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     module_ms = import_ms("pupper_bt.parsers.spelling")
     print(f"vocabulary: {len(vocab)} words, {sum(len(w) >= 4 for w in vocab)} of 4+ letters; "
           f"typos: {len(cases)}; real English words not ours (wamerican): "
-          f"{len(english) or 'skipped: apt-get install wamerican'}; real words for the corrector "
+          f"{len(english) or 'skipped: apt-get install wamerican'}; correction targets: "
+          f"{len(targets)} (typos of other words: {len(others)}); real words for the corrector "
           f"(symspellpy dictionary, count >= {S.REAL_WORD_MIN_COUNT:,}): {len(real)}, read once "
           f"per process on first use in {load_ms:.0f} ms; importing pupper_bt.parsers.spelling "
           f"takes {module_ms:.1f} ms (it imports neither library)")
@@ -229,6 +236,12 @@ def main(argv: list[str] | None = None) -> int:
     if len(decisions) == 2:
         differ = sum(a != b for a, b in zip(*decisions.values()))
         print(f"\nthe two libraries decide differently on {differ} of {len(cases)} typos")
+    corrector = shipped_corrector()
+    pulled = [f"{t}->{g} (meant {w})" for _, t, w in others if (g := corrector.correct(t))]
+    print(f"\nslips of words that are not targets (politeness, filler, manners, names): "
+          f"{len(others)}, corrected onto a command word: {len(pulled)} "
+          f"({pct(len(pulled), len(others))})" + (", e.g. " + ", ".join(
+              rng.sample(pulled, min(6, len(pulled)))) if pulled else ""))
 
     shipped = decisions["symspellpy"]
     print("\n| typo kind | cases | right | wrong | unknown |")
@@ -247,8 +260,9 @@ def main(argv: list[str] | None = None) -> int:
     single = [c for c in cases if c[0] in KINDS]
     print("\n| ties (single typos) | right | wrong | wrong toward a safe word from a sensitive one |")
     print("|---|---|---|---|")
-    for label, variant in (("every tie left unknown", S.SpellCorrector(vocab, break_ties=False)),
-                           ("typo cost only", S.SpellCorrector(vocab)),
+    for label, variant in (("every tie left unknown", shipped_corrector(break_ties=False,
+                                                                          meaning={}, sensitive=())),
+                           ("typo cost only", shipped_corrector(meaning={}, sensitive=())),
                            ("typo cost, same meaning, sensitive margin (shipped)",
                             shipped_corrector())):
         got = [variant.correct(t) for _, t, _ in single]
