@@ -15,7 +15,10 @@ agree; what differs is speed, start-up cost and what they bring along. Measured 
   (real word, tie, too far).
 - **real English words** not in the vocabulary, from Debian's wamerican list (independent of the
   symspellpy dictionary the corrector uses): every correction of one is a false correction.
-- the threshold of "real word" (:data:`COMMON_WORD_MIN_COUNT`), swept, on both measures.
+- the threshold of "real word" (a count in symspellpy's dictionary), swept, on both measures.
+- **real words inside a request**: every wamerican word W (3+ letters, not ours) in "trot forward W"
+  through the whole rule parser, the speller and the reading by context: a W the record shows as
+  corrected is a real word read as another, and a verified one moved the robot for it.
 
 Latency is one ``correct()`` on a token not seen before (no cache), on this machine's monotonic
 clock: a typo (which needs the index) or a real word that is not ours (which stops at the real-word
@@ -146,6 +149,30 @@ def _import_once(module: str) -> float:
     raise RuntimeError(f"no import time for {module}")
 
 
+def in_request(rng: random.Random) -> None:
+    """Real English words read as another word inside a request, by the whole rule parser."""
+    from pupper_bt.parsers.rules import RuleParser
+
+    if not WAMERICAN.exists():
+        print("\nreal words inside a request: skipped (apt-get install wamerican)")
+        return
+    vocab = S.vocabulary_words()
+    words = sorted({w for w in WAMERICAN.read_text(encoding="utf-8").split()
+                    if w.isascii() and w.isalpha() and w.islower() and len(w) >= 3
+                    and w not in vocab})
+    parser, changed = RuleParser(), []
+    for word in words:
+        result = parser.parse(f"trot forward {word}")
+        fixed = dict(result.corrections).get(word)
+        if fixed is not None:
+            changed.append((word, fixed, result.verified))
+    verified = [f"{w}->{f}" for w, f, v in changed if v]
+    print(f"\nreal words read as another inside 'trot forward W' (every wamerican word of 3+ "
+          f"letters not ours): {len(changed)} of {len(words)} ({pct(len(changed), len(words))}), "
+          f"{len(verified)} of them verified" + (", e.g. " + ", ".join(
+              rng.sample(verified, min(10, len(verified)))) if verified else ""))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sample", type=int, default=3000, help="two-slip typos to generate")
@@ -155,9 +182,15 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     clock, rng = MonotonicClock(), random.Random(args.seed)
     vocab, sensitive = S.vocabulary_words(), S.vocabulary_sensitive()
+    targets = S.correction_targets()
     shipped_corrector = functools.partial(S.SpellCorrector, vocab, meaning=S.vocabulary_meanings(),
-                                          sensitive=sensitive)  # as vocabulary_corrector()
-    cases = typo_set(vocab, args.sample, rng)
+                                          sensitive=sensitive, targets=targets,
+                                          phrases=S.command_phrases())  # as vocabulary_corrector()
+    every_case = typo_set(vocab, args.sample, rng)
+    # The corrector is measured on slips of the words it corrects toward; slips of the others
+    # (politeness, filler, manners) must stay unknown, counted apart.
+    cases = [case for case in every_case if case[2] in targets]
+    others = [case for case in every_case if case[2] not in targets]
     english = real_words(vocab)
     start = clock.now()
     real = S.english_words()
@@ -165,7 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     module_ms = import_ms("pupper_bt.parsers.spelling")
     print(f"vocabulary: {len(vocab)} words, {sum(len(w) >= 4 for w in vocab)} of 4+ letters; "
           f"typos: {len(cases)}; real English words not ours (wamerican): "
-          f"{len(english) or 'skipped: apt-get install wamerican'}; real words for the corrector "
+          f"{len(english) or 'skipped: apt-get install wamerican'}; correction targets: "
+          f"{len(targets)} (typos of other words: {len(others)}); real words for the corrector "
           f"(symspellpy dictionary, count >= {S.REAL_WORD_MIN_COUNT:,}): {len(real)}, read once "
           f"per process on first use in {load_ms:.0f} ms; importing pupper_bt.parsers.spelling "
           f"takes {module_ms:.1f} ms (it imports neither library)")
@@ -202,6 +236,12 @@ def main(argv: list[str] | None = None) -> int:
     if len(decisions) == 2:
         differ = sum(a != b for a, b in zip(*decisions.values()))
         print(f"\nthe two libraries decide differently on {differ} of {len(cases)} typos")
+    corrector = shipped_corrector()
+    pulled = [f"{t}->{g} (meant {w})" for _, t, w in others if (g := corrector.correct(t))]
+    print(f"\nslips of words that are not targets (politeness, filler, manners, names): "
+          f"{len(others)}, corrected onto a command word: {len(pulled)} "
+          f"({pct(len(pulled), len(others))})" + (", e.g. " + ", ".join(
+              rng.sample(pulled, min(6, len(pulled)))) if pulled else ""))
 
     shipped = decisions["symspellpy"]
     print("\n| typo kind | cases | right | wrong | unknown |")
@@ -220,8 +260,9 @@ def main(argv: list[str] | None = None) -> int:
     single = [c for c in cases if c[0] in KINDS]
     print("\n| ties (single typos) | right | wrong | wrong toward a safe word from a sensitive one |")
     print("|---|---|---|---|")
-    for label, variant in (("every tie left unknown", S.SpellCorrector(vocab, break_ties=False)),
-                           ("typo cost only", S.SpellCorrector(vocab)),
+    for label, variant in (("every tie left unknown", shipped_corrector(break_ties=False,
+                                                                          meaning={}, sensitive=())),
+                           ("typo cost only", shipped_corrector(meaning={}, sensitive=())),
                            ("typo cost, same meaning, sensitive margin (shipped)",
                             shipped_corrector())):
         got = [variant.correct(t) for _, t, _ in single]
@@ -250,6 +291,8 @@ def main(argv: list[str] | None = None) -> int:
     if falsely:
         print("real words corrected at the shipped threshold, e.g.: " + ", ".join(
             f"{w}->{corrector.correct(w)}" for w in rng.sample(falsely, min(10, len(falsely)))))
+
+    in_request(rng)
 
     ours = sorted(w for w in vocab if len(w) >= 4 and w.isalpha())
     for label, words in (("a real English word (symspellpy dictionary)", real),
