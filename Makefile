@@ -24,6 +24,7 @@ bench:
 	$(PY) bench/bench_llm_deadline.py
 	$(PY) bench/bench_lab_tools.py
 	$(PY) bench/bench_safety.py
+	$(PY) bench/bench_grammar.py
 	$(PY) bench/bench_cascade.py
 
 renders:

@@ -203,7 +203,7 @@ def _rare_words(inv: Inventory, rng: random.Random, k: int) -> list[tuple[str, s
     for word in candidates:
         if len(found) >= k:
             break
-        for d in _deletes(word):
+        for d in sorted(_deletes(word)):
             if d in deletes and abs(len(deletes[d]) - len(word)) <= 2 and word != "fatally":
                 found.append((word, deletes[d]))
                 break
