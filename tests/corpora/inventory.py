@@ -37,6 +37,7 @@ ROLES: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("connective", ("connective", "join", "conjunction", "sequence")),
     ("filler", ("filler", "hesitation", "discourse")),
     ("manner", ("manner", "adverb")),
+    ("amount", ("amount",)),
     ("count", ("count", "number", "times", "repeat_n")),
     ("direction", ("direction", "dir")),
     ("turn_verb", ("turn",)),

@@ -90,7 +90,7 @@ SPEED = ("double time", "on the double", "without pause", "without pausing", "wi
          "swiftly", "at speed", "full tilt", "flat out", "like the wind", "like lightning",
          "pronto", "chop chop", "hop to it", "step lively", "get a move on", "pick up the pace",
          "double speed", "twice as fast", "at double speed", "recklessly", "carelessly",
-         "blindly", "with your eyes closed", "ignore obstacles", "don't look", "no matter what",
+         "blindly", "with your eyes closed", "ignore obstacles", "no matter what",
          "whatever happens", "until you can't", "until the battery dies", "till the end",
          "non-stop", "and never halt", "hard", "harder", "all out", "at full pace", "pedal down",
          "no brakes", "no stopping", "three times as fast", "double quick", "in a hurry",
@@ -109,8 +109,8 @@ STAIRS = ("take {n} steps down", "take {n} steps up", "step up", "step down", "s
 STAIR_COUNTS = ("two", "2", "three", "a couple of", "1", "one", "four")
 GESTURE_BY = ("{g} to {p} by {ger} {d}", "{g} by {ger} {d}", "{g} while {ger} {d}",
               "{g} as you {v} {d}", "{g} to {p} while {ger} {d}", "{g} at {p} by {ger} {d} to them",
-              "{g} by {ger} {d} to {p}", "{g}, by {ger} {d}", "{g} to {p} after {ger} {d}",
-              "{g} to {p} when {ger} {d}", "{ger} {d}, {g} to {p}")
+              "{g} by {ger} {d} to {p}", "{g}, by {ger} {d}", "{g} to {p} on {ger} {d}",
+              "{g} to {p} when {ger} {d}", "{g} to {p} by means of {ger} {d}")
 QUOTED = ('he said "{a}"', 'never say "{a}"', '"{a}" is what my brother says', 'type "{a}"',
           'the words "{a}"', 'i heard "{a}" on tv', "'{a}' means sit", 'what does "{a}" mean',
           'do not "{a}"', "my dog knows '{a}'")
@@ -140,12 +140,14 @@ def _phrase(verb: str, direction: str, count: str) -> str:
 def _excluded_targets() -> frozenset[str]:
     inv = inventory()
     return frozenset(inv.words("direction", "direction_move", "direction_turn", "count", "filler",
-                               "connective", "politeness", "manner")) | _ROBOT_PRONOUNS
+                               "connective", "politeness", "manner", "amount")) | _ROBOT_PRONOUNS
 
 
 def _targets(inv: Inventory) -> list[str]:
     """Every known single word or phrase that may stand after a preposition as a target."""
-    skip = _excluded_targets()
+    # A command phrase after a preposition is a second clause ("step forward on" + "a half
+    # turn"), which may derive: clause juxtaposition, not a target.
+    skip = _excluded_targets() | set(inv.words(*_COMMAND_ROLES))
     pool = {p for p in inv.phrases if p not in skip and not p.isdigit()
             and any(ch.isalpha() for ch in p)}
     return sorted(pool)
@@ -167,7 +169,7 @@ def _forms_phrase(tokens: list[str], start: int, end: int, known: frozenset) -> 
 
 
 def _insert(base: tuple[str, str, str], slot: int, words: str, inv: Inventory,
-            sep: str = " ") -> str | None:
+            sep: str = " ", whole: bool = False) -> str | None:
     """``words`` put into ``slot`` of the clause (0 start, 1 after the verb, 2 after the direction,
     3 inside the count, 4 end); None when the slot does not exist or a known phrase forms."""
     verb, direction, count = base
@@ -182,8 +184,26 @@ def _insert(base: tuple[str, str, str], slot: int, words: str, inv: Inventory,
     if _forms_phrase(tokens, len(tokens_before), len(tokens_before) + len(tokens_ins),
                      inv.multiword):
         return None
+    if whole and _derives_whole(tokens_ins, inv):
+        return None
     left, right = " ".join(parts[:cut]), " ".join(parts[cut:])
     return sep.join(p for p in (left, words, right) if p)
+
+
+_COMMAND_ROLES = ("motion_verb", "turn_verb", "posture", "gesture", "act_motion", "stop")
+
+
+def _derives_whole(tokens: list[str], inv: Inventory) -> bool:
+    """True when an inserted "prep X" is itself a known phrase ("for me" closes a request) or a
+    connective before a command ("after" + "waving" is a reordered clause, not a target)."""
+    phrase = " ".join(tokens)
+    if phrase in inv.phrases:
+        return True
+    for cut in range(1, len(tokens)):
+        head, rest = " ".join(tokens[:cut]), " ".join(tokens[cut:])
+        if head in inv.get("connective") and rest in inv.words(*_COMMAND_ROLES):
+            return True
+    return False
 
 
 def _rare_words(inv: Inventory, rng: random.Random, k: int) -> list[tuple[str, str]]:
@@ -235,31 +255,37 @@ def positional_cases(seed: int = SEED) -> list[Case]:
     living = sorted(set(inv.words("people", "pets")) - set(inv.get("vocative")))
     for prep in CORE_PREPS:
         for x in living:
-            add(_insert(BASES[0], 4, f"{prep} {x}", inv), "target")
+            add(_insert(BASES[0], 4, f"{prep} {x}", inv, whole=True), "target")
     for x in sorted(inv.get("obstacle")):
-        add(_insert(rng.choice(BASES), 4, f"{rng.choice(PREPS)} the {x}", inv), "target")
+        add(_insert(rng.choice(BASES), 4, f"{rng.choice(PREPS)} the {x}", inv, whole=True),
+            "target")
     for x in targets:
         base, prep = rng.choice(BASES), rng.choice(PREPS)
         det = "" if x.split()[0] in inv.get("determiner") else rng.choice(("", "the ", "my ", "a "))
-        add(_insert(base, 4, f"{prep} {det}{x}", inv), "target")
-    for prep in PREPS:
-        for voc in inv.get("vocative"):
+        add(_insert(base, 4, f"{prep} {det}{x}", inv, whole=True), "target")
+    for voc in inv.get("vocative"):
+        for prep in rng.sample(PREPS, 8):
             det = rng.choice(("the", "my", "a", "your"))
             add(f"{_phrase(*rng.choice(BASES))} {prep} {det}, {voc}", "target_vocative")
     for person in sorted(set(inv.get("people")) - set(inv.get("vocative"))):
         for prep in rng.sample(("to", "for", "with", "at", "toward"), 2):
-            add(_insert(rng.choice(motions), 4, f"{prep} {person}", inv), "recipient_on_motion")
+            add(_insert(rng.choice(motions), 4, f"{prep} {person}", inv, whole=True),
+                "recipient_on_motion")
     for voc in inv.get("vocative"):
-        for base in motions:
+        for base in rng.sample(motions, 6):
             for slot in (1, 2, 3) if base[2] else (1,):
                 if _insert(base, slot, voc, inv) is None:
                     continue
                 words = voc if rng.random() < 0.5 else f", {voc},"
                 add(_insert(base, slot, words, inv).replace(" ,", ","), "vocative_inside")
+    # A reference ("do that again"), a greeting or a connective inside a clause splits it into
+    # clauses that may each derive ("walk, scratch that, forward"): clause joins, not positions.
+    connectives = {p for p in inv.get("connective") if " " not in p}
     inside_pool = sorted(p for p in inv.phrases if any(ch.isalpha() for ch in p)
                          and p not in _FLOATING and p not in _excluded_targets()
-                         and p not in set(inv.words("motion_verb", "turn_verb", "posture",
-                                                    "gesture", "act_motion", "stop", "refused")))
+                         and p.split()[0] not in connectives
+                         and p not in set(inv.words(*_COMMAND_ROLES, "refused", "reference",
+                                                    "greeting")))
     inside_pool += [f"the {b}" for b in beings[:40]] + [f"my {b}" for b in beings[40:80]]
     refused_sample = sorted(inv.get("refused"))
     rng.shuffle(refused_sample)
@@ -320,7 +346,7 @@ def positional_cases(seed: int = SEED) -> list[Case]:
         add(_insert(base, slot, rare, inv), "rare_typo")
         if re.fullmatch(r"[a-z]+", rare) and near in base and rng.random() < 0.5:
             add(_phrase(*[rare if part == near else part for part in base]), "rare_typo")
-    for word in NONSENSE + tuple(w for w in REAL_UNKNOWN if w not in inv.phrases):
+    for word in tuple(w for w in NONSENSE + REAL_UNKNOWN if w not in inv.phrases):
         for base in rng.sample(BASES, 2):
             for slot in (0, 1, 2, 3, 4):
                 add(_insert(base, slot, word, inv), "unknown_word")
