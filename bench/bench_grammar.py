@@ -104,11 +104,13 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\nParse time per sentence ({len(texts)} sentences x {args.repeat}):\n")
     print("| sentences | median ms | p99 ms | max ms | target |")
     print("|---|---|---|---|---|")
+    verdict = "met" if median < TARGET_MEDIAN_MS else "MISSED"
     print(f"| natural + rule_cases.csv | {median:.3f} | {_p99(samples):.3f} | {max(samples):.3f} "
-          f"| median < {TARGET_MEDIAN_MS:g} ms: {'met' if median < TARGET_MEDIAN_MS else 'MISSED'} |")
+          f"| median < {TARGET_MEDIAN_MS:g} ms: {verdict} |")
 
     misses: dict[str, list[str]] = defaultdict(list)
-    counts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0, 0])  # n, exact, unverified, refused
+    # per category: requests, verified and exact, unverified, verified refusals
+    counts: dict[str, list[int]] = defaultdict(lambda: [0, 0, 0, 0])
     for case in natural:
         r = rules.parse(case.text)
         row = counts[case.category]
@@ -147,7 +149,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"| borderline natural | {len(border)} | {len(border_esc)} |")
 
     if args.failures:
-        lines = [f"# Grammar benchmark failures\n\nMeasured on `{code}` by bench/bench_grammar.py.\n",
+        lines = [f"# Grammar benchmark failures\n\nMeasured on `{code}` by "
+                 "bench/bench_grammar.py.\n",
                  "\n## Natural requests not verified and exact\n"]
         for category in NATURAL_CATEGORIES:
             lines.append(f"- **{category}**: {len(misses.get(category, []))}/"

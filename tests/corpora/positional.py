@@ -111,6 +111,10 @@ GESTURE_BY = ("{g} to {p} by {ger} {d}", "{g} by {ger} {d}", "{g} while {ger} {d
               "{g} as you {v} {d}", "{g} to {p} while {ger} {d}", "{g} at {p} by {ger} {d} to them",
               "{g} by {ger} {d} to {p}", "{g}, by {ger} {d}", "{g} to {p} on {ger} {d}",
               "{g} to {p} when {ger} {d}", "{g} to {p} by means of {ger} {d}")
+_GERUNDS = (("walk", "walking", "forward"), ("move", "moving", "back"), ("turn", "turning", "left"),
+            ("go", "going", "forward"), ("march", "marching", "ahead"),
+            ("step", "stepping", "back"), ("trot", "trotting", "forward"),
+            ("spin", "spinning", "right"))
 QUOTED = ('he said "{a}"', 'never say "{a}"', '"{a}" is what my brother says', 'type "{a}"',
           'the words "{a}"', 'i heard "{a}" on tv', "'{a}' means sit", 'what does "{a}" mean',
           'do not "{a}"', "my dog knows '{a}'")
@@ -302,10 +306,7 @@ def positional_cases(seed: int = SEED) -> list[Case]:
     gestures = [g for g in inv.get("gesture") if g.split()[0] in ("wave", "say", "greet")
                 and g.split()[-1] not in ("to", "at", "me", "us", "them")] or ["wave"]
     for shape in GESTURE_BY:
-        for verb, gerund, direction in (("walk", "walking", "forward"), ("move", "moving", "back"),
-                                        ("turn", "turning", "left"), ("go", "going", "forward"),
-                                        ("march", "marching", "ahead"), ("step", "stepping", "back"),
-                                        ("trot", "trotting", "forward"), ("spin", "spinning", "right")):
+        for verb, gerund, direction in _GERUNDS:
             g = rng.choice(gestures)
             p = rng.choice(sorted(inv.get("people")) or ["grandma"])
             add(shape.format(g=g, p=p, ger=gerund, d=direction, v=verb), "gesture_by_motion")
