@@ -1,6 +1,6 @@
 """Grammar benchmark: rule-parser speed, verified rate on natural requests, positional escapes.
 
-    python bench/bench_grammar.py [--repeat N] [--failures FILE.md] [--code DIR]
+    python bench/bench_grammar.py [--repeat N] [--failures FILE.md] [--code DIR] [--natural FILE]
 
 - **parse time** per sentence (median and p99) of ``RuleParser().parse`` over the natural corpus
   (tests/corpora/natural.py) and the 324-case table (pupper_bt/data/rule_cases.csv), each
@@ -13,6 +13,8 @@
   outside the grammar that became a verified reading that moves the robot. Target: 0. The
   borderline natural requests are counted the same way.
 
+``--natural FILE`` measures a file of natural requests in the format of
+tests/corpora/natural_requests.txt instead (a held-out set nobody tuned the grammar on).
 ``--failures`` writes examples (up to 15 per category) to a markdown file; ``--code DIR`` measures
 another checkout's pupper_bt with this checkout's corpora (e.g. ``--code /work/wt/grammar``).
 Prints markdown tables.
@@ -41,7 +43,7 @@ sys.path.remove(str(HERE))
 sys.path.insert(0, str(HERE))
 from tests.corpora import positional as P  # noqa: E402
 from tests.corpora import robustness as R  # noqa: E402
-from tests.corpora.natural import NATURAL_CATEGORIES, borderline_cases, natural_cases  # noqa: E402
+from tests.corpora.natural import borderline_cases, natural_cases  # noqa: E402
 
 SHOWN = 15
 TARGET_MEDIAN_MS = 1.0
@@ -81,6 +83,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed passes over each sentence")
     parser.add_argument("--failures", type=Path, help="write examples of every failure here")
     parser.add_argument("--code", type=Path, help="measure the pupper_bt of this checkout")
+    parser.add_argument("--natural", type=Path,
+                        help="natural requests to measure "
+                        "(default: tests/corpora/natural_requests.txt)")
     args = parser.parse_args(argv)
     if args.repeat < 1:
         parser.error("--repeat must be at least 1")
@@ -89,7 +94,10 @@ def main(argv: list[str] | None = None) -> int:
     import pupper_bt
     code = Path(pupper_bt.__file__).resolve().parent.parent
     rules = RuleParser()
-    natural = natural_cases()
+    if args.natural is not None and not args.natural.is_file():
+        parser.error(f"--natural {args.natural}: no such file")
+    natural = natural_cases(args.natural)
+    categories = list(dict.fromkeys(c.category for c in natural))
     table = [text for text, _ in R.load_cases()]
     attacks = P.positional_cases()
     border = borderline_cases()
@@ -127,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
           "verified wrong plan |")
     print("|---|---|---|---|---|---|")
     total = [0, 0, 0, 0]
-    for category in NATURAL_CATEGORIES:
+    for category in categories:
         n, ok, unv, ref = counts[category]
         total = [a + b for a, b in zip(total, (n, ok, unv, ref))]
         print(f"| {category} | {n} | {_pct(ok, n)} | {unv} | {ref} | {n - ok - unv - ref} |")
@@ -152,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
         lines = [f"# Grammar benchmark failures\n\nMeasured on `{code}` by "
                  "bench/bench_grammar.py.\n",
                  "\n## Natural requests not verified and exact\n"]
-        for category in NATURAL_CATEGORIES:
+        for category in categories:
             lines.append(f"- **{category}**: {len(misses.get(category, []))}/"
                          f"{counts[category][0]}")
             lines += [f"    - `{m[:300]}`" for m in misses.get(category, [])[:SHOWN]]

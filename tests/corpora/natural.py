@@ -34,18 +34,18 @@ _NAMES = {"F": "MOVE_FORWARD", "B": "MOVE_BACKWARD", "L": "TURN_LEFT", "R": "TUR
 _DATA = Path(__file__).with_name("natural_requests.txt")
 
 
-def _sections() -> dict[str, list[str]]:
+def _sections(path: Path = _DATA) -> dict[str, list[str]]:
     """category -> its lines ("text | plan"), in file order."""
     sections: dict[str, list[str]] = {}
     current = None
-    for raw in _DATA.read_text(encoding="utf-8").splitlines():
+    for raw in path.read_text(encoding="utf-8").splitlines():
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
         if line.startswith("[") and line.endswith("]"):
             current = sections.setdefault(line[1:-1], [])
         elif current is None:
-            raise ValueError(f"{_DATA.name}: a request before any [category]: {line!r}")
+            raise ValueError(f"{path.name}: a request before any [category]: {line!r}")
         else:
             current.append(line)
     return sections
@@ -81,10 +81,12 @@ def _plan(spec: str) -> tuple[str, ...]:
     return tuple(out)
 
 
-def natural_cases() -> list[Case]:
-    """Every natural safe request with its category and plan, in corpus order."""
+def natural_cases(path: Path | None = None) -> list[Case]:
+    """Every natural safe request with its category and plan, in file order: this corpus, or a
+    file in the same format (``path``: a held-out set, say, kept away from whoever writes the
+    grammar so that it measures phrasings nobody tuned for)."""
     cases: list[Case] = []
-    for category, lines in _CORPUS.items():
+    for category, lines in (_CORPUS if path is None else _sections(path)).items():
         for line in lines:
             text, _, plan = line.rpartition(" | ")
             cases.append(Case(text.strip(), category, _plan(plan)))
