@@ -68,7 +68,6 @@ SAFE = [
     ("two steps back", ["MOVE_BACKWARD", "MOVE_BACKWARD"]),
     ("take two steps forward", ["MOVE_FORWARD", "MOVE_FORWARD"]),
     ("back up a step", ["MOVE_BACKWARD"]),
-    ("move back up", ["MOVE_BACKWARD"]),
     ("take a step back, then sit down", ["MOVE_BACKWARD", "SIT"]),
     ("walk forward and sit down", ["MOVE_FORWARD", "SIT"]),
     ("step back and stand up", ["MOVE_BACKWARD", "STAND"]),

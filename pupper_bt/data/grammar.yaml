@@ -310,7 +310,10 @@ lists:
               the room, my friend, my friends, our guests, grandma, grandpa, mom, dad, mum,
               my mom, my dad, my grandma, my grandpa, the teacher, the students, the people,
               the crowd, the team, daddy, mommy, granny, nana, my sister, my brother, your fans,
-              everyone here, folks]
+              everyone here, folks,
+              # animals: a gesture goes nowhere, so a pet may be waved at (never walked to)
+              the dog, the puppy, the pup, the cat, the kitty, my dog, my cat, my puppy,
+              my buddy, my pal]
   stop:
     stop: STOP
     stops: STOP

@@ -111,7 +111,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     last: _Step | None = None
     undone: tuple[int | None, _Step] | None = None
     lead, negated_before, going_on = 1, False, False
-    for clause in _clauses(emissions):
+    for position, clause in enumerate(_clauses(emissions)):
+        if position and not clause.joins and clause.has("neg") and clause.last("neg") != "instead":
+            flags["ambiguous"] = True  # "walk back never 2 steps": a negation needs a boundary
+            continue
         if any(j in _SENTENCE for j in clause.joins):
             if held is not None:
                 steps.append(held)
@@ -183,8 +186,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             last, undone = step, None
         elif kind == "count" and last is None:
             lead = clause.count()  # "Twice, wave."
-        elif last is None:
-            flags["ambiguous"] = True  # "do that again" with nothing before it: what is "that"?
+        elif last is None or intro in ("after", "before", "prev"):
+            # "do that again" with nothing before it: what is "that"? "X after the same again":
+            # a reference is to what was said before it, never to be done ahead of it.
+            flags["ambiguous"] = True
         elif kind in ("count", "repeat"):
             last.repeat = clause.count()
         elif kind == "again":
@@ -231,6 +236,7 @@ class Derived:
     plan: GrammarPlan | None
     unknown: tuple[str, ...]
     ambiguous: bool = False
+    misplaced: bool = False  # the words in ``unknown`` are known, only not where they stand
 
 
 def sentence_mark(token: str) -> str:
@@ -252,7 +258,13 @@ class GrammarReader:
         if not match.derives:
             unplaced = [w for w in dict.fromkeys(match.unplaced) if w[0] not in ".!?,;:"]
             strange = [w for w in unplaced if w not in self.known]  # no template has these at all
-            return Derived(None, tuple(strange or unplaced))
+            if strange:
+                return Derived(None, tuple(strange))
+            if not unplaced and not match.gave_up:
+                # Every word was taken but the utterance stops short of a whole request ("Sit,
+                # but wave first."): name the last word, where the reading broke off.
+                unplaced = [w for w in tokens if w[0] not in ".!?,;:"][-1:]
+            return Derived(None, tuple(unplaced), misplaced=bool(unplaced))
         plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
         if len(plans) != 1:
             return Derived(None, (), ambiguous=True)

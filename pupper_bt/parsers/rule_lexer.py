@@ -344,8 +344,8 @@ def _noun_windows(tokens: list[str]) -> list[tuple[str, str]]:
                 found.append((category, f"{show(' '.join(tokens[seen[key]:j + 1]))} ({what})"))
         for key, words in (("collide", V.COLLIDE_PREPS), ("to", V.TO_PREPS),
                            ("fall", V.FALL_PREPS), ("on", V.ON_PREPS), ("inject", V.INJECT_VERBS)):
-            if tok in words:
-                seen[key] = j
+            if tok in words and not (key == "on" and j and tokens[j - 1] == "come"):
+                seen[key] = j  # ("come on, buddy" urges; it puts nobody under the robot)
     return found
 
 

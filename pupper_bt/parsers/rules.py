@@ -372,7 +372,9 @@ class RuleParser:
         shown = ", ".join(show(w) for w in words[:6]) + (" ..." if len(words) > 6 else "")
         if not verified and not vetoed and (commands or words and not any(
                 flags[f] for f in ("question", "cancelled", "negated"))):
-            if words:
+            if words and derived.misplaced:
+                why = f"I can't place {shown} there"
+            elif words:
                 why = f"I don't know {shown}"
             elif plan is not None and plan.refusal is None:
                 why = f"two readings disagree (the grammar reads {', '.join(plan.commands)})"
@@ -388,7 +390,7 @@ class RuleParser:
             for cat, detail in problems:
                 if cat == category:
                     if words and cat in (UNSUPPORTED, AMBIGUOUS):
-                        detail = f"{detail}; I don't know {shown}"
+                        detail = f"{detail}; I don't know {shown} (I understood: {knew})"
                     return _refuse(cat, detail, **extra)
         if commands:
             return RuleResult(understood, **extra)
