@@ -26,6 +26,11 @@ class Clock(Protocol):
         """Wait ``seconds`` on this clock (a fake clock just advances)."""
         ...
 
+    def wait(self, event: threading.Event, seconds: float) -> bool:
+        """Wait ``seconds`` or until ``event`` is set, whichever comes first; True if it is set.
+        The executive waits between ticks with it, so a stop request cuts the wait short."""
+        ...
+
 
 class MonotonicClock:
     """Wall-clock time for running on a real robot or a real simulator."""
@@ -66,6 +71,14 @@ class FakeClock:
     def sleep(self, seconds: float) -> None:
         if seconds > 0:
             self._now += seconds
+
+    def wait(self, event: threading.Event, seconds: float) -> bool:
+        """Nothing else can set ``event`` while simulated time jumps: True at once if it is set,
+        else the time passes (as :meth:`sleep`) and it is looked at again."""
+        if event.is_set():
+            return True
+        self.sleep(seconds)
+        return event.is_set()
 
     def __repr__(self) -> str:
         return f"FakeClock(now={self._now:.3f})"

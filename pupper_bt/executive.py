@@ -77,8 +77,6 @@ class Executive:
         self.period_s = 1.0 / rate_hz
         self._on_tick = on_tick
         self._stop_requested = threading.Event()
-        # Clocks that can wait on an event (the wall clock) let request_stop() cut a sleep short.
-        self._wait = getattr(clock, "wait", None)
 
     def request_stop(self) -> None:
         """Pre-empt the running plan at the next tick (safe to call from any thread or handler)."""
@@ -105,10 +103,8 @@ class Executive:
                 if root.status in (Status.SUCCESS, Status.FAILURE):
                     status = root.status.value
                     break
-                if self._wait is not None:  # wake at once on request_stop(), not at the next tick
-                    self._wait(self._stop_requested, self.period_s)
-                else:
-                    self.clock.sleep(self.period_s)
+                # Wake at once on request_stop(), not at the next tick.
+                self.clock.wait(self._stop_requested, self.period_s)
         except BaseException as exc:
             log.warning("run interrupted by %s: stopping the robot", type(exc).__name__)
             try:

@@ -94,11 +94,11 @@ def test_a_reply_after_the_deadline_is_never_used(llm_server):
 
 
 def test_an_inline_client_on_a_fake_clock_keeps_its_deadline_checks():
-    """Without a clock that can wait, the exchange runs inline (tests tick the clock)."""
+    """On simulated time (which cannot wait for a thread) the exchange runs inline."""
     from pupper_bt import FakeClock
 
     client = HttpJsonClient(service="x", setting="X", start_hint="start x", clock=FakeClock())
-    assert not hasattr(client.clock, "wait") and client.total_s == DEFAULT_DEADLINE_S
+    assert isinstance(client.clock, FakeClock) and client.total_s == DEFAULT_DEADLINE_S
 
 
 def test_cli_llm_timeout_flag_and_progress_line(llm_server):

@@ -19,7 +19,7 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 from enum import Enum
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec, load_config
@@ -66,6 +66,11 @@ class Backend(Protocol):
 
     def close(self) -> None: ...
 
+    def describe(self) -> dict[str, Any]:
+        """What the utterance record should say about this robot after a run (its pose, the
+        topics it used); ``{}`` when there is nothing to add."""
+        ...
+
 
 def ensure_stopped(backend: Backend) -> None:
     """Send ``stop()`` unless the last thing the backend did was stop (no duplicate STOP lines)."""
@@ -109,6 +114,10 @@ class BaseBackend:
 
     def connect(self) -> None:
         """Nothing to reach by default."""
+
+    def describe(self) -> dict[str, Any]:
+        """Nothing to add to the record by default."""
+        return {}
 
     def start(self, command: Command, spec: CommandSpec | None = None) -> None:
         command = Command(command)

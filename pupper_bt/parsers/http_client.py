@@ -27,8 +27,9 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 from urllib.parse import urlsplit
 
-from ..clock import Clock, MonotonicClock
+from ..clock import Clock, FakeClock, MonotonicClock
 from ..errors import ParserError
+from ..hints import flag_hint
 from ..jsonfile import JsonTooDeep, loads_bounded
 
 __all__ = ["HttpReply", "HttpJsonClient", "one_line", "error_text", "check_http_url",
@@ -139,7 +140,7 @@ class HttpJsonClient:
     """JSON over HTTP for one kind of server, with the hints its error messages give.
 
     ``service`` names the server in messages ("Ollama"); ``setting`` says where its URL is set
-    ("OLLAMA_URL or --llm-url"); ``start_hint`` says how to get one running.
+    ("OLLAMA_URL", plus the flag when the program has one); ``start_hint`` says how to get one running.
 
     ``deadline_s`` bounds the whole request, connect included; ``read_timeout_s`` bounds each
     silence on the socket and, for compatibility, the total as well (the smaller one applies).
@@ -178,9 +179,9 @@ class HttpJsonClient:
     ) -> HttpReply:
         started = self.clock.now()
         deadline = started + self.total_s
-        wait = getattr(self.clock, "wait", None)
-        if not callable(wait):
-            # A fake clock cannot wait for a thread: run inline, checking between chunks.
+        wait = self.clock.wait
+        if isinstance(self.clock, FakeClock):
+            # Simulated time cannot wait for a thread: run inline, checking between chunks.
             return self._exchange(method, url, body, headers, started, deadline, _Call())
         call = _Call()
         worker = threading.Thread(
@@ -193,7 +194,8 @@ class HttpJsonClient:
             answered = wait(call.done, first)
             if not answered and first < self.total_s:
                 message = (f"still waiting for {self.service} at {url} after {first:g} s "
-                           f"(gives up at {self.total_s:g} s; --llm-timeout changes that)")
+                           f"(gives up at {self.total_s:g} s"
+                           f"{flag_hint('--llm-timeout', '; --llm-timeout changes that')})")
                 log.info("%s", message)
                 if self.on_waiting is not None:
                     self.on_waiting(message)
@@ -301,8 +303,8 @@ class HttpJsonClient:
             return self.fail(
                 url,
                 f"no connection within {self.connect_timeout_s:g} s",
-                f"check the host and port in {self.setting}, {self.start_hint}, "
-                "or use --parser rules",
+                f"check the host and port in {self.setting}, {self.start_hint}"
+                f"{_offline_hint()}",
             )
         if isinstance(exc, requests.exceptions.ReadTimeout) or (
             exc.args and isinstance(exc.args[0], ReadTimeoutError)
@@ -331,9 +333,13 @@ class HttpJsonClient:
             else:
                 problem = f"cannot connect ({one_line(detail, 100)})"
             return self.fail(
-                url, problem, f"{self.start_hint}, set {self.setting}, or use --parser rules"
+                url, problem, f"{self.start_hint}, set {self.setting}{_offline_hint()}"
             )
-        return self.fail(url, f"request failed ({type(exc).__name__})", "retry, or use --parser rules")
+        return self.fail(url, f"request failed ({type(exc).__name__})", f"retry{_offline_hint()}")
+
+
+def _offline_hint() -> str:
+    return flag_hint("--parser", ", or use --parser rules")
 
 
 class _Call:
