@@ -36,12 +36,14 @@ from pydantic import (
 from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from .errors import ConfigError
+from .hints import flag_hint
 from .jsonfile import load_model
 
 __all__ = [
     "Command", "CommandSpec", "CommandConfig", "Limits", "load_config", "DEFAULT_CONFIG_PATH",
     "COMMAND_NAME_PATTERN", "CEILING_LINEAR_MPS", "CEILING_ANGULAR_RADPS", "MAX_DURATION_S",
-    "DEFAULT_MAX_LINEAR_MPS", "DEFAULT_MAX_ANGULAR_RADPS",
+    "DEFAULT_MAX_LINEAR_MPS", "DEFAULT_MAX_ANGULAR_RADPS", "DEFAULT_MAX_TRAVEL_M",
+    "DEFAULT_MAX_ROTATION_RAD", "CEILING_TRAVEL_M", "CEILING_ROTATION_RAD",
 ]
 
 #: What a command name looks like (built-in or defined by a config).
@@ -58,6 +60,14 @@ DEFAULT_MAX_ANGULAR_RADPS = 1.2
 MAX_DURATION_S = 3.0
 #: The longest a command may take before it counts as failed and the robot is stopped.
 MAX_TIMEOUT_S = 60.0
+#: The motion budget of one request: the distance walked and the angle turned, summed over the
+#: plan (|speed| x duration of each motion). The defaults fit every plan the default config can
+#: make (8 x 0.2 m = 1.6 m; 8 x 0.8 rad = 6.4 rad) with room to spare: 2 m, about two full turns.
+DEFAULT_MAX_TRAVEL_M = 2.0
+DEFAULT_MAX_ROTATION_RAD = 12.6
+#: How far a config may raise the budget: a room's length, about eight turns.
+CEILING_TRAVEL_M = 10.0
+CEILING_ROTATION_RAD = 50.0
 
 
 class Command(str, Enum):
@@ -237,8 +247,21 @@ class CommandConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     max_commands: StrictInt = Field(8, ge=1, le=64)
+    max_travel_m: StrictFloat = DEFAULT_MAX_TRAVEL_M
+    max_rotation_rad: StrictFloat = DEFAULT_MAX_ROTATION_RAD
     limits: Limits = Limits()
     commands: Mapping[Command, CommandSpec]
+
+    @field_validator("max_travel_m", "max_rotation_rad")
+    @classmethod
+    def _budget(cls, value: float, info: Any) -> float:
+        ceiling, unit = ((CEILING_TRAVEL_M, "m") if info.field_name == "max_travel_m"
+                         else (CEILING_ROTATION_RAD, "rad"))
+        if not 0.0 < value <= ceiling:
+            raise PydanticCustomError(
+                "budget_ceiling", "{value} {unit} is outside (0, {ceiling}]: the ceiling of one "
+                "request's budget is {ceiling} {unit}", {"value": value, "unit": unit, "ceiling": ceiling})
+        return value
 
     @field_validator("commands", mode="before")
     @classmethod
@@ -268,6 +291,11 @@ class CommandConfig(BaseModel):
                 if other is not name and problem is None:
                     problem = _bound(("commands", name.value, "phrases"), phrase,
                                      f"{phrase!r} is already a phrase of {other}: a phrase names one command")
+            if problem is None and spec.kind == "motion":
+                alone = self._over_budget(((name, spec),))
+                if alone:
+                    problem = _bound(("commands", name.value, "duration_s"), spec.duration_s,
+                                     f"{name} alone {alone}")
             if problem is not None:
                 raise ValidationError.from_exception_data(type(self).__name__, [problem])
             if spec.kind != "motion" and spec.high_level is None:
@@ -275,6 +303,31 @@ class CommandConfig(BaseModel):
             filled[name] = spec
         object.__setattr__(self, "commands", filled)
         return self
+
+    def _over_budget(self, steps: Any) -> str | None:
+        travel_m = sum(abs(spec.linear_x_mps) * spec.duration_s for _, spec in steps)
+        rotation_rad = sum(abs(spec.angular_z_radps) * spec.duration_s for _, spec in steps)
+        if travel_m > self.max_travel_m + 1e-9:
+            return (f"travels {travel_m:.2f} m, more than max_travel_m={self.max_travel_m:g} m "
+                    "allowed per request")
+        if rotation_rad > self.max_rotation_rad + 1e-9:
+            return (f"turns {rotation_rad:.2f} rad, more than max_rotation_rad="
+                    f"{self.max_rotation_rad:g} rad allowed per request")
+        return None
+
+    def plan_problem(self, commands: Any) -> str | None:
+        """Why a plan of ``commands`` must not run with this config, or None: a disabled command,
+        more than ``max_commands``, or a total travel or rotation over the motion budget
+        (``max_travel_m``, ``max_rotation_rad``), computed from each motion's speed and duration.
+        The one check every plan passes before anything runs (see :func:`pupper_bt.guard.admit`)."""
+        commands = list(commands)
+        for command in commands:
+            if not self.is_enabled(command):
+                return self.refusal(str(command))
+        if len(commands) > self.max_commands:
+            return f"plan of {len(commands)} commands is longer than max_commands={self.max_commands}"
+        over = self._over_budget([(c, self.commands[Command(c)]) for c in commands])
+        return f"the plan {over}" if over else None
 
     def spec(self, command: Command | str) -> CommandSpec:
         """The spec of an enabled command; ConfigError (one line) for a disabled or unknown one."""
@@ -350,7 +403,8 @@ def load_config(path: str | Path | None = None) -> CommandConfig:
         return _DEFAULT  # immutable, and the sanitizer's default: read the packaged file once
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
     config = load_model(source, CommandConfig, error=ConfigError, what="config file",
-                        hint=f"check the --config path (the default is {DEFAULT_CONFIG_PATH})")
+                        hint=f"check the {flag_hint('--config', '--config ')}path (the default is "
+                        f"{DEFAULT_CONFIG_PATH})")
     if path is None:
         _DEFAULT = config
     return config

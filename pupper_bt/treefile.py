@@ -6,8 +6,9 @@ The format is deliberately a flat list of steps, where a step is a command name 
      "steps": ["STAND", {"repeat": 4, "steps": ["MOVE_FORWARD", "TURN_LEFT"]}, "SIT"]}
 
 It expands to a plan of allowed commands and compiles with the same ``build_tree()`` as language
-does, so a tree file can do nothing a spoken command could not (only its length limit differs:
-routines are written by people, not generated).
+does, and it obeys the same limits as a spoken command: the config's ``max_commands`` and motion
+budget (``max_travel_m``, ``max_rotation_rad``), so a tree file can do nothing a spoken command
+could not. (:data:`MAX_TREE_COMMANDS` only bounds the expansion of a hostile file.)
 """
 
 from __future__ import annotations
@@ -94,14 +95,19 @@ def _first_disallowed(steps: list, config: CommandConfig, where: str) -> str | N
 def load_tree(path: str | Path, *, config: CommandConfig | None = None) -> TreeFile:
     """Read and validate a tree file; TreeFileError names the file and the offending field.
 
-    Every step must be a command ``config`` (the packaged one when None) enables.
+    Every step must be a command ``config`` (the packaged one when None) enables, and the plan it
+    expands to must keep the config's limits (max_commands, the motion budget), as text does.
     """
     tree = load_model(Path(path), TreeFile, error=TreeFileError, what="tree file",
                       hint="see trees/ for examples")
-    problem = _first_disallowed(tree.steps, config if config is not None else load_config(), "steps")
+    config = config if config is not None else load_config()
+    problem = _first_disallowed(tree.steps, config, "steps")
     if problem:
         raise TreeFileError(f"tree file {path}: {problem}")
-    tree.commands()  # expansion limits are part of validity
+    problem = config.plan_problem(tree.commands())  # expansion limits are part of validity
+    if problem:
+        raise TreeFileError(f"tree file {path}: {problem}: lower its repeat counts, or raise the "
+                            "limit in the commands config")
     return tree
 
 
