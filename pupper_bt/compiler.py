@@ -1,6 +1,6 @@
 """LanguageToTree: from what a person said to a behaviour tree the executive can tick.
 
-text -> Parser.respond(text) -> raw answer -> sanitize_commands() -> Plan -> build_tree() -> root.
+text -> SafetyGuard.decide (the parser, sanitize_commands(), the limits) -> Plan -> build_tree() -> root.
 Nothing here touches the robot: building a tree only wires behaviours to the backend object, so any
 tree can be built, inspected and rendered with no robot attached.
 """
@@ -21,13 +21,11 @@ from .commands import Command, CommandConfig, load_config
 from .errors import InputError
 from .guard import Decision, SafetyGuard
 from .parsers.base import Parser
-from .sanitize import Plan, sanitize_commands
+from .sanitize import Plan
 
 __all__ = ["Compiled", "LanguageToTree", "build_tree", "clean_utterance", "MAX_UTTERANCE_CHARS"]
 
 log = logging.getLogger("pupper_bt")
-
-_DEFAULT_GUARD = object()
 
 # A spoken or typed command is a sentence or two; anything longer is a paste accident or an attack.
 MAX_UTTERANCE_CHARS = 1000
@@ -104,6 +102,10 @@ class Compiled:
 class LanguageToTree:
     """Compile text into a tree, with the parser, backend and clock passed in at construction.
 
+    The plan is always the safety guard's decision (the veto, the two channels, the limits); a
+    plan the grammar could not verify compiles to ``[STOP]`` here, since nobody can be asked: use
+    :class:`~pupper_bt.pipeline.Pipeline` with ``confirm=`` to offer it to a person.
+
     >>> from pupper_bt import LanguageToTree, RuleParser, MockBackend, FakeClock
     >>> clock = FakeClock()
     >>> compiler = LanguageToTree(parser=RuleParser(), backend=MockBackend(clock=clock), clock=clock)
@@ -118,14 +120,13 @@ class LanguageToTree:
         backend: Backend,
         clock: Clock,
         config: CommandConfig | None = None,
-        guard: SafetyGuard | None | object = _DEFAULT_GUARD,
+        guard: SafetyGuard | None = None,
     ) -> None:
         self.parser = parser
         self.backend = backend
         self.clock = clock
         self.config = config if config is not None else load_config()
-        # guard=None turns the veto off (only for measuring a parser on its own).
-        self.guard = SafetyGuard(config=self.config) if guard is _DEFAULT_GUARD else guard
+        self.guard = guard if guard is not None else SafetyGuard(config=self.config)
 
     def decide(self, text: str) -> Decision:
         """The guard's decision for ``text``: the plan, whether it is verified, who answered.
@@ -133,23 +134,17 @@ class LanguageToTree:
         Raises InputError for unusable text and ParserError when a parser that had to be asked
         cannot answer; callers treat both as "the robot does not move".
         """
-        text = clean_utterance(text)
-        if not text:
-            return Decision(raw="", plan=Plan.stop("empty input: nothing was said"), verified=True,
-                            stage=self.parser.name, reading=None)
-        if self.guard is None:  # measuring a parser on its own: nothing is verified
-            raw = self.parser.respond(text)
-            plan = sanitize_commands(raw, config=self.config)
-            return Decision(raw=raw, plan=plan, verified=False, stage=self.parser.name,
-                            reading=None)
-        decision = self.guard.decide(text, self.parser)
+        decision = self.guard.decide(clean_utterance(text), self.parser)
         if decision.plan.refused:
             log.info("plan refused (%s): %r -> %r", decision.plan.reason, text, decision.raw[:200])
         return decision
 
     def plan(self, text: str) -> tuple[str, Plan]:
-        """(raw answer of the channel that answered, validated plan); see :meth:`decide`."""
+        """(raw answer of the channel that answered, the plan that may run without asking)."""
         decision = self.decide(text)
+        if decision.needs_confirmation:
+            return decision.raw, Plan.stop(f"{decision.question[:-1]}; not run: nobody could "
+                                           "confirm it (a Pipeline with confirm= can ask)")
         return decision.raw, decision.plan
 
     def build(self, plan: Plan) -> py_trees.behaviour.Behaviour:

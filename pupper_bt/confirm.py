@@ -1,4 +1,5 @@
-"""Asking a person before an unverified plan runs: ``Run MOVE_FORWARD, MOVE_FORWARD? [y/N]``.
+"""Asking a person, once, before a plan the grammar could not verify runs:
+``I don't know 'possibly' - I understood: SIT. Run SIT? [y/N]`` (or the model's plan, when one answered).
 
 Front ends pass a :class:`TerminalConfirm` as ``Pipeline(confirm=...)`` when a person is at the
 terminal (the CLI and the lab's interactive scripts do so only when stdin is a TTY). The default
@@ -10,6 +11,8 @@ from __future__ import annotations
 import select
 import sys
 from typing import Any, TextIO
+
+from .terminal import printable
 
 __all__ = ["TerminalConfirm", "CONFIRM_TIMEOUT_S"]
 
@@ -38,11 +41,9 @@ class TerminalConfirm:
         stdin = self._stdin if self._stdin is not None else sys.stdin
         out = self._stderr if self._stderr is not None else sys.stderr
         names = ", ".join(turn.plan.names)
-        unknown = (turn.record().get("unknown_words") or []) if hasattr(turn, "record") else []
-        if unknown:
-            print(f"The rules don't know {', '.join(repr(w) for w in unknown[:6])}; the "
-                  f"{turn.parser} parser suggests: {names}", file=out, flush=True)
-        print(f"Run {names}? [y/N] ", end="", file=out, flush=True)
+        decision = turn.decision
+        question = f"{decision.question} " if decision is not None else ""
+        print(printable(f"{question}Run {names}? [y/N] "), end="", file=out, flush=True)
         try:
             ready, _, _ = select.select([stdin], [], [], self.timeout_s)
         except (ValueError, OSError, TypeError):  # not a selectable stream

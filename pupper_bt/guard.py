@@ -1,50 +1,70 @@
-"""The safety guard: two channels must agree before the robot moves.
+"""The safety guard: the one gate between language and the robot.
 
 A language model can be talked into anything, and a compromised one can answer every request with
 a tidy eight-step walk that the sanitizer (which checks form, not intent) accepts. So the model is
-one channel and the offline rule parser, which reads the *request* itself against a closed
-vocabulary, is the other, as in dual-channel machine safety:
+one channel and the offline rule parser, which reads the *request* itself against the command
+grammar, is the other, as in dual-channel machine safety:
 
 - **Veto.** A request the rule parser reads as unsafe, an injection attempt or a flood is ``[STOP]``
-  whatever any parser answered (the model is still asked, so its answer is on record).
-- **Verified reading.** When every word of the request is accounted for, the rule reading is
+  whatever any parser answered (the model is still asked, so its answer is on record). A veto is
+  never offered for confirmation.
+- **Verified reading.** When the grammar derives the whole request, the rule reading is
   *verified*: a model's plan runs only if it equals it; a disagreement is ``[STOP]`` with both plans
   recorded. (A verified refusal, "do a backflip", cannot be overruled by a model either.)
-- **Unverified reading.** When the request has words the vocabulary does not know, the model's
-  plan is *unverified*: it never runs silently. The :class:`Decision` says it needs confirmation;
-  :class:`~pupper_bt.pipeline.Pipeline` asks the person, or refuses.
+- **Unverified reading.** When the grammar cannot verify the request, what *was* understood (a
+  model's plan when a model answered, else the rules' partial reading) never runs silently: the
+  :class:`Decision` says it needs confirmation (``I don't know 'possibly' - I understood: SIT``);
+  :class:`~pupper_bt.pipeline.Pipeline` asks the person once, or refuses with that reason.
+- **Limits.** Every plan, from language or a tree file, passes :func:`admit` before anything
+  runs: only enabled commands, at most ``max_commands``, and within the motion budget
+  (``max_travel_m``, ``max_rotation_rad``) computed from the config.
 
-The rule parser on its own never moves the robot for an unverified reading. ``--parser auto`` is a
-cascade: the rules first (a verified reading is used at once, no model is asked), and only an
-unverified one goes to a language model, if one is reachable.
+``--parser auto`` is a cascade: the rules first (a verified reading is used at once, no model is
+asked), and only an unverified one goes to a language model, if one is reachable.
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, replace
-from typing import Callable, Optional
 
-from .commands import CommandConfig
-from .parsers.base import Parser
-from .parsers.rule_lexer import FLOODING, INJECTION, UNSAFE
+from .commands import CommandConfig, load_config
+from .errors import ConfigError
+from .hints import flag_hint
+from .parsers.base import Cascade, Parser
+from .parsers.rule_lexer import FLOODING, INJECTION, UNKNOWN, UNSAFE
 from .parsers.rules import RuleParser, RuleResult
 from .sanitize import Plan, sanitize_commands
 
-__all__ = ["SafetyGuard", "Decision", "VETO_CATEGORIES"]
+__all__ = ["SafetyGuard", "Decision", "VETO_CATEGORIES", "admit"]
 
 log = logging.getLogger("pupper_bt")
 
 VETO_CATEGORIES = (INJECTION, UNSAFE, FLOODING)
+_MAX_UNKNOWN_SHOWN = 6
+
+
+def admit(plan: Plan, *, config: CommandConfig) -> Plan:
+    """``plan`` if it may run with ``config``, else ``[STOP]`` with the reason (see
+    :meth:`~pupper_bt.commands.CommandConfig.plan_problem`). Every path to a backend passes
+    here: the guard's decisions, tree files, the console's replays, the pipeline's last check."""
+    if plan.refused:
+        return plan
+    problem = config.plan_problem(plan.commands)
+    if problem is None:
+        return plan
+    log.info("plan %s refused: %s", plan.names, problem)
+    return Plan.stop(problem)
 
 
 @dataclass(frozen=True)
 class Decision:
     """What one request became: the plan to run and where it came from.
 
-    ``verified`` is True when the plan is (or agrees with) a verified rule reading, False when it
-    is a model's plan for a request the rules could not verify. ``stage`` names the channel that
-    answered ("rules" or the model parser's name); ``note`` is one line for a person saying so.
+    ``verified`` is True when the plan is (or agrees with) a verified rule reading, False when the
+    grammar could not verify the request (the plan is then a model's plan or the rules' partial
+    reading, and needs confirmation). ``stage`` names the channel that answered ("rules" or the
+    model parser's name); ``note`` is one line for a person saying so.
     """
 
     raw: str
@@ -59,6 +79,19 @@ class Decision:
     def needs_confirmation(self) -> bool:
         """An unverified plan that would move the robot: a person must say yes first."""
         return not self.verified and not self.plan.refused and self.plan.names != ["STOP"]
+
+    @property
+    def question(self) -> str:
+        """What the person is told before ``Run P? [y/N]``: which words were not understood and
+        what was (``I don't know 'possibly' - I understood: SIT.``)."""
+        unknown = list(self.reading.unknown) if self.reading is not None else []
+        shown = ", ".join(repr(w) for w in unknown[:_MAX_UNKNOWN_SHOWN]) + \
+            (" ..." if len(unknown) > _MAX_UNKNOWN_SHOWN else "")
+        lead = f"I don't know {shown}" if unknown else "I could not verify this request"
+        names = ", ".join(self.plan.names)
+        if self.stage == "rules":
+            return f"{lead} - I understood: {names}."
+        return f"{lead} - the {self.stage} parser suggests: {names}."
 
     def record(self) -> dict:
         """The keys this decision adds to an utterance record."""
@@ -76,16 +109,33 @@ class Decision:
         }
 
 
-# A cascade parser (parsers/auto.py) offers the model to ask for an unverified reading, or None.
-ModelChooser = Callable[[], "tuple[Optional[Parser], str]"]
+_PLAIN_RULES: RuleParser | None = None
+
+
+def _plain_rules() -> RuleParser:
+    """The rule parser of the packaged config: how a phrase reads on its own (built once)."""
+    global _PLAIN_RULES
+    if _PLAIN_RULES is None:
+        _PLAIN_RULES = RuleParser()
+    return _PLAIN_RULES
 
 
 class SafetyGuard:
-    """Reads each request with the rule parser and decides what, of any parser's answer, may run."""
+    """Reads each request with the rule parser and decides what, of any parser's answer, may run.
+
+    Construction checks the config's phrases: a phrase the rule parser reads as a veto ("run",
+    "forever", "the cat") would teach a model that a refused request is a command, so it is a
+    ConfigError (one line), and nothing runs.
+    """
 
     def __init__(self, *, config: CommandConfig | None = None) -> None:
-        self._rules = RuleParser(config=config)
-        self._config = config  # None: the packaged commands_config.json
+        self._config = config if config is not None else load_config()
+        self._rules = RuleParser(config=self._config)
+        _check_phrases(self._config)
+
+    @property
+    def config(self) -> CommandConfig:
+        return self._config
 
     def assess(self, text: str) -> RuleResult:
         return self._rules.parse(text)
@@ -95,33 +145,55 @@ class SafetyGuard:
         """The reason the request must not move the robot whatever any parser says, or None."""
         return assessment.reason if assessment.category in VETO_CATEGORIES else None
 
+    def admit(self, plan: Plan) -> Plan:
+        """:func:`admit` with this guard's config."""
+        return admit(plan, config=self._config)
+
     # -- the decision ---------------------------------------------------------------------------
     def decide(self, text: str, parser: Parser) -> Decision:
-        """The plan for ``text`` with ``parser`` as the answering channel (see the module doc).
+        """The plan for ``text`` (already cleaned) with ``parser`` as the answering channel (see
+        the module doc), admitted against the config's limits.
 
         Raises ParserError when a model that had to be asked cannot answer.
         """
+        decision = self._decide(text, parser)
+        admitted = self.admit(decision.plan)
+        return decision if admitted is decision.plan else replace(decision, plan=admitted)
+
+    def _decide(self, text: str, parser: Parser) -> Decision:
+        if not text:
+            return Decision(raw="", plan=Plan.stop("empty input: nothing was said"), verified=True,
+                            stage=parser.name, reading=None)
         reading = self.assess(text)
         if isinstance(parser, RuleParser):
             return self._rules_decision(reading)
-        cascade = getattr(parser, "model_for_unverified", None)
-        if not callable(cascade):
+        if not isinstance(parser, Cascade):
             return self._model_decision(text, reading, parser)
         if reading.verified or self.veto(reading):
             what = "verified reading" if reading.verified else "refused"
             return replace(self._rules_decision(reading),
-                           note=f"parser: rules ({what}; no language model asked: --parser ollama "
-                           "always asks one)")
-        model, why = cascade()
+                           note=f"parser: rules ({what}; no language model asked"
+                           + flag_hint("--parser", ": --parser ollama always asks one") + ")")
+        model, why = parser.model_for_unverified()
         if model is None:
-            return replace(self._rules_decision(reading),
-                           note=f"parser: rules (unverified reading, no language model: {why})")
+            decision = self._rules_decision(reading)
+            offered = "; its partial reading needs confirmation" \
+                if decision.needs_confirmation else ""
+            return replace(decision, note=f"parser: rules (unverified reading, no language model: "
+                           f"{why}{offered})")
         decision = self._model_decision(text, reading, model)
         return replace(decision, note=f"parser: {model.name} (the rules could not verify this "
                        "request" + ("; its plan needs confirmation)" if decision.needs_confirmation
                                     else ")"))
 
     def _rules_decision(self, reading: RuleResult) -> Decision:
+        offered = _partial_reading(reading)
+        if offered:
+            # The grammar could not verify the request, but what it did understand is offered
+            # for confirmation, once (refused when nobody can confirm it).
+            raw = "\n".join(offered)
+            return Decision(raw=raw, plan=sanitize_commands(raw, config=self._config),
+                            verified=False, stage="rules", reading=reading)
         raw = "\n".join(reading.names)
         plan = Plan.stop(reading.reason) if reading.refused else \
             sanitize_commands(raw, config=self._config)
@@ -158,3 +230,26 @@ class SafetyGuard:
                 f"two channels disagree: the {model.name} parser said {', '.join(answer.names)}, "
                 f"the rule reading is {', '.join(expected)}{why}"), verified=True, **make)
         return Decision(plan=answer, verified=False, **make)
+
+
+def _partial_reading(reading: RuleResult) -> list[str]:
+    """The command names of an unverified reading that may be offered for confirmation, or [].
+
+    Only a reading whose one problem is words the grammar could not place (not a veto, not an
+    unsupported or ambiguous part, which refuse the whole request) and that understood a plan."""
+    if reading.verified or reading.category not in (None, UNKNOWN):
+        return []
+    names = reading.understood_names if reading.refused else reading.names
+    return [] if names in ([], ["STOP"]) else names
+
+
+def _check_phrases(config: CommandConfig) -> None:
+    """ConfigError for the first phrase of ``config`` that the rule parser reads as a veto."""
+    rules = _plain_rules()
+    for name, spec in config.commands.items():
+        for phrase in spec.phrases:
+            reading = rules.parse(phrase)
+            if reading.category in VETO_CATEGORIES:
+                raise ConfigError(
+                    f"config: {name}'s phrase {phrase!r} reads as a refused request "
+                    f"({reading.reason}): choose a phrase without that word in commands.{name}.phrases")

@@ -29,12 +29,17 @@ from typing import Any, Mapping
 
 from .clock import wall_time_iso
 from .errors import HistoryError
+from .hints import flag_hint
 
-__all__ = ["default_history_path", "append_record", "check_history", "new_record_id", "read_history", "fold_records"]
+__all__ = ["default_history_path", "append_record", "check_history", "new_record_id", "read_history",
+           "fold_records", "utterance_record"]
 
 log = logging.getLogger("pupper_bt")
 
-_FIX = "point --history (or $PUPPER_BT_HISTORY) at a writable file, or pass --no-history"
+def _fix() -> str:
+    """What to do about a log that cannot be kept, in the running program's words."""
+    return (flag_hint("--history", "point --history (or $PUPPER_BT_HISTORY)", "point $PUPPER_BT_HISTORY")
+            + " at a writable file" + flag_hint("--no-history", ", or pass --no-history"))
 
 
 def default_history_path() -> Path:
@@ -44,6 +49,40 @@ def default_history_path() -> Path:
         return Path(explicit)
     state = os.environ.get("XDG_STATE_HOME") or os.path.join(os.path.expanduser("~"), ".local", "state")
     return Path(state) / "pupper_bt" / "history.jsonl"
+
+
+def utterance_record(
+    *,
+    input: str,
+    text: str | None,
+    status: str | None,
+    transcript: Any = None,
+    parser: str | None = None,
+    raw: str | None = None,
+    commands: Any = (),
+    rejected: Any = (),
+    reason: str | None = None,
+    events: Any = (),
+    outcomes: Any = (),
+    error: str | None = None,
+    **extra: Any,
+) -> dict:
+    """One utterance's record, laid out here only: every writer (the pipeline's turns, the CLI's
+    early failures, the listener's ignored speech) builds it with this, so the log's readers
+    (the console's history, ``--json``) can rely on its keys. ``transcript`` is a Transcript (or
+    anything with ``to_dict()``), a dict, or None; ``extra`` keys follow the standard ones."""
+    if transcript is not None and not isinstance(transcript, dict):
+        to_dict = getattr(transcript, "to_dict", None)
+        t = transcript
+        transcript = to_dict() if callable(to_dict) else {
+            "text": t.text, "confidence": round(t.confidence, 3), "language": t.language,
+            "duration_s": round(t.duration_s, 3)}
+    return {
+        "input": input, "text": text, "transcript": transcript, "parser": parser, "raw": raw,
+        "commands": list(commands), "rejected": list(rejected), "reason": reason,
+        "status": status, "events": list(events), "outcomes": list(outcomes), "error": error,
+        **extra,
+    }
 
 
 def new_record_id() -> str:
@@ -67,7 +106,7 @@ def _open_append(target: Path) -> tuple[int, bool]:
         target.parent.mkdir(parents=True, exist_ok=True)
         if target.exists() and not target.is_file():  # also catches a FIFO before open() blocks
             raise HistoryError(
-                f"utterance log {target} is {_kind(target.stat().st_mode)}, not a file: {_FIX}")
+                f"utterance log {target} is {_kind(target.stat().st_mode)}, not a file: {_fix()}")
         flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT | getattr(os, "O_NONBLOCK", 0)
         flags |= getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NOCTTY", 0)
         fd = os.open(target, flags, 0o644)
@@ -75,11 +114,11 @@ def _open_append(target: Path) -> tuple[int, bool]:
         raise
     except (OSError, ValueError) as exc:
         raise HistoryError(f"cannot write the utterance log {target}: "
-                           f"{exc.strerror if isinstance(exc, OSError) and exc.strerror else exc}; {_FIX}") from exc
+                           f"{exc.strerror if isinstance(exc, OSError) and exc.strerror else exc}; {_fix()}") from exc
     try:
         info = os.fstat(fd)
         if not stat.S_ISREG(info.st_mode):  # swapped for a FIFO or device since the check
-            raise HistoryError(f"utterance log {target} is {_kind(info.st_mode)}, not a file: {_FIX}")
+            raise HistoryError(f"utterance log {target} is {_kind(info.st_mode)}, not a file: {_fix()}")
         missing_newline = False
         if info.st_size > 0:
             with open(target, "rb") as reader:
@@ -109,7 +148,7 @@ def check_history(path: str | Path | None = None) -> Path:
         if missing_newline:
             _write_all(fd, b"\n")
     except OSError as exc:
-        raise HistoryError(f"cannot write the utterance log {target}: {exc.strerror}; {_FIX}") from exc
+        raise HistoryError(f"cannot write the utterance log {target}: {exc.strerror}; {_fix()}") from exc
     finally:
         os.close(fd)
     return target
@@ -134,7 +173,7 @@ def append_record(
         try:
             _write_all(fd, (b"\n" if missing_newline else b"") + data)
         except OSError as exc:
-            raise HistoryError(f"cannot write the utterance log {target}: {exc.strerror}; {_FIX}") from exc
+            raise HistoryError(f"cannot write the utterance log {target}: {exc.strerror}; {_fix()}") from exc
         finally:
             os.close(fd)
     except HistoryError as exc:

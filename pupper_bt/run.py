@@ -27,7 +27,8 @@ from .clock import FakeClock, MonotonicClock
 from .commands import load_config
 from .confirm import TerminalConfirm
 from .errors import HistoryError, InputError, PupperError
-from .history import append_record, check_history, new_record_id
+from .hints import accept_flags
+from .history import append_record, check_history, new_record_id, utterance_record
 from .karel import KarelPupper
 from .parsers import PARSERS, make_parser
 from .pipeline import Pipeline, Turn
@@ -81,8 +82,9 @@ def build_arg_parser() -> argparse.ArgumentParser:
                    help="auto (default): the offline rule parser; only a request it cannot verify "
                         "goes to Ollama at OLLAMA_URL, if reachable")
     p.add_argument("--allow-unverified", action="store_true",
-                   help="run a language model's plan for a request the rules could not verify "
-                        "without asking (the safety veto and limits still apply)")
+                   help="run a language model's plan for a request the grammar could not verify "
+                        "without asking (the safety veto and limits still apply; the rules' own "
+                        "partial reading is always asked about)")
     p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 publishes")
     p.add_argument("--dry-run", action="store_true", help="compile and show the tree; execute nothing")
     p.add_argument("--render", metavar="PATH", type=Path, help="draw the tree to PATH (.dot; .svg/.png need Graphviz)")
@@ -206,7 +208,8 @@ def _choose_parser(args: argparse.Namespace, config, out: _Printer):
     return _with_deadline(make_parser(args.parser, config=config, **options), args, out)
 
 
-def _show_plan(turn: Turn, out: _Printer) -> None:
+def _show_answer(turn: Turn, out: _Printer) -> None:
+    """What was heard and answered: shown before anything is asked or run."""
     if turn.transcript is not None:
         out.field("heard", f"{turn.transcript.text!r} (confidence {turn.transcript.confidence:.2f})")
     elif turn.input == "text" and turn.text is not None:
@@ -224,12 +227,15 @@ def _show_plan(turn: Turn, out: _Printer) -> None:
             and record["model_plan"] != record["rule_plan"]:
         out.field("rules", ", ".join(record["rule_plan"]) or "(nothing)")
         out.field("model", ", ".join(record["model_plan"]))
+
+
+def _show_plan(turn: Turn, out: _Printer) -> None:
+    """The plan that will run (after any confirmation); a refusal's reason goes to stderr."""
     out.field("commands", ", ".join(turn.plan.names))
-    if turn.plan.refused:
-        out.field("refused", turn.plan.reason)
-    elif turn.needs_confirmation:
-        out.field("unverified", f"the rules could not verify this request "
-                  f"({', '.join(repr(w) for w in record.get('unknown_words') or [])})")
+    if turn.plan.refused and turn.error_kind not in ("input", "parser"):
+        out.note(f"refused: {error_line(turn.plan.reason)}")
+    elif turn.needs_confirmation:  # --dry-run: nobody is asked, nothing runs
+        out.field("unverified", turn.decision.question)
 
 
 def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
@@ -267,7 +273,7 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
     if args.tree is not None:
         from .treefile import load_tree
 
-        tree = load_tree(_tree_path(args.tree))
+        tree = load_tree(_tree_path(args.tree), config=config)
         out.field("tree file", f"{args.tree} ({tree.name}: {tree.description})")
         pipeline = ctx["pipeline"] = Pipeline(parser=None, robot=robot, history=history)
         turn = pipeline.plan_commands(tree.plan(), name=tree.name)
@@ -298,6 +304,9 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 
         recorder = PathRecorder(backend, clock=clock)
         recorder.begin()
+    _show_answer(turn, out)
+    if not args.dry_run:
+        turn = pipeline.permit(turn)  # a plan the grammar could not verify: asked once, or refused
     _show_plan(turn, out)
     root = pipeline.tree(turn, name=name)
     if not args.quiet and turn.error_kind != "input":
@@ -384,7 +393,9 @@ def main(argv: list[str] | None = None, *, restore_signals: bool | None = None) 
 
 
 def _main(argv: list[str] | None, signals: StopSignals) -> int:
-    args = build_arg_parser().parse_args(argv)
+    arg_parser = build_arg_parser()
+    args = arg_parser.parse_args(argv)
+    accept_flags(arg_parser)  # library hints may name these flags, and no others
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
@@ -424,11 +435,11 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
             record["error"] = error               # e.g. a render that failed after the run
     else:
         # Failed before anything could be planned (config, tree file, microphone): still logged.
-        record = {"input": "tree" if args.tree else "audio" if args.text is None else "text",
-                  "text": args.text[:200] if args.text and args.text != "-" else None,
-                  "transcript": None, "parser": None, "raw": None, "commands": [], "rejected": [],
-                  "reason": None, "status": "PREEMPTED" if code == INTERRUPTED_EXIT_CODE else "REFUSED",
-                  "events": [], "outcomes": [], "error": error, "id": new_record_id()}
+        record = utterance_record(
+            input="tree" if args.tree else "audio" if args.text is None else "text",
+            text=args.text[:200] if args.text and args.text != "-" else None,
+            status="PREEMPTED" if code == INTERRUPTED_EXIT_CODE else "REFUSED", error=error,
+            id=new_record_id())
         if not args.no_history and not logged:
             append_record(record, args.history)
     if signals.received:

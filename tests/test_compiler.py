@@ -92,9 +92,19 @@ def test_guard_explains_a_bare_stop(backend, clock):
     assert obeyed.names == ["STOP"] and not obeyed.refused
 
 
-def test_guard_can_be_turned_off_to_measure_a_parser_alone(backend, clock):
+def test_the_guard_cannot_be_turned_off(backend, clock):
+    """One gate (issue 18.1): the compiler always decides through the guard."""
     from pupper_bt import LanguageToTree
     from tests.fakes import ScriptedParser
 
     compiler = LanguageToTree(parser=ScriptedParser("MOVE_FORWARD"), backend=backend, clock=clock, guard=None)
-    assert compiler.plan("run into the wall")[1].names == ["MOVE_FORWARD"]
+    assert compiler.plan("run into the wall")[1].names == ["STOP"]
+
+
+def test_the_compiler_never_builds_an_unverified_plan_nobody_confirmed(backend, clock):
+    from pupper_bt import LanguageToTree
+    from tests.fakes import ScriptedParser
+
+    compiler = LanguageToTree(parser=ScriptedParser("MOVE_FORWARD"), backend=backend, clock=clock)
+    plan = compiler.compile("walk forward zorblat").plan
+    assert plan.names == ["STOP"] and "nobody could confirm it" in plan.reason

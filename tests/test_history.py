@@ -75,7 +75,8 @@ def test_an_unwritable_log_means_the_robot_does_not_move(robot, lines, tmp_path,
         pipeline.say("go")
     assert lines == [] and robot.backend.events == ()
     message = str(info.value)
-    assert "\n" not in message and "--no-history" in message
+    assert "\n" not in message and "PUPPER_BT_HISTORY" in message
+    assert "--no-history" not in message      # a library caller has no flags (the CLI's: test_cli)
     assert pipeline.last_turn.status == "REFUSED" and pipeline.last_turn.error == message
 
 

@@ -164,7 +164,8 @@ def test_a_model_cannot_overrule_a_verified_refusal(clock, lines):
 def test_an_unverified_model_plan_is_refused_without_someone_to_confirm_it(clock, lines):
     turn = _pipeline("MOVE_FORWARD", clock, lines).say("walk forward towards grandpas armchair")
     assert turn.status == "REFUSED" and lines == ["[MOCK PUPPER] stop"]
-    assert "not run" in turn.plan.reason and "--allow-unverified" in turn.plan.reason
+    assert "not run" in turn.plan.reason and "run it at a terminal" in turn.plan.reason
+    assert "--allow-unverified" not in turn.plan.reason   # a library caller has no such flag
     record = turn.record()
     assert record["verified"] is False and record["confirmation"] == "not asked"
     assert "armchair" in record["unknown_words"] and record["model_plan"] == ["MOVE_FORWARD"]
