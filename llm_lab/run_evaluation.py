@@ -11,7 +11,7 @@ Every option of `python -m pupper_bt.evaluate --help` works here too.
 import sys
 
 import _pupper_path  # noqa: F401
-from pupper_bt import evaluate
+from pupper_bt.evaluate.__main__ import main
 
 from _pupper_path import CONFIG_PATH, LAB, PROMPT_PATH
 
@@ -23,4 +23,4 @@ if __name__ == "__main__":
         argv += ["--config", str(CONFIG_PATH)]
     if "--prompt" not in argv and PROMPT_PATH.exists():
         argv += ["--prompt", str(PROMPT_PATH)]
-    sys.exit(evaluate.main(argv))
+    sys.exit(main(argv))

@@ -37,6 +37,7 @@ from .pipeline import Pipeline, Turn
 from .sanitize import Plan, answer_items, sanitize_commands
 from .terminal import printable
 from .confirm import TerminalConfirm
+from .hints import accept_flags
 
 __version__ = "0.1.0"
 
@@ -50,8 +51,7 @@ _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speec
 
 def __getattr__(name: str):
     if name == "evaluate":
-        # The report module, imported on first use: imported here eagerly, `python -m
-        # pupper_bt.evaluate` would find it already loaded and warn (runpy's double import).
+        # The report tables, imported on first use: a text command never pays for them.
         import importlib
 
         return importlib.import_module(".evaluate", __name__)
@@ -116,6 +116,7 @@ __all__ = [
     "TranscriptionError",
     "TreeFileError",
     "Turn",
+    "accept_flags",
     "answer_items",
     "WavStreamSource",
     "build_tree",

@@ -7,7 +7,8 @@ import csv
 import pytest
 
 from pupper_bt import InputError, MockParser, ParserError, load_config
-from pupper_bt.evaluate import DEFAULT_CASES, Case, evaluate_text, load_cases, main, mock_output, text_table
+from pupper_bt.evaluate import DEFAULT_CASES, Case, evaluate_text, load_cases, mock_output, text_table
+from pupper_bt.evaluate.__main__ import main
 from tests.fakes import ScriptedParser
 
 

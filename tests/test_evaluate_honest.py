@@ -79,4 +79,6 @@ def test_real_robot_table_is_prefilled_with_what_was_sent(tmp_path):
                         "Real robot behavior"]
     assert table[1] == ["Turn left and sit", "Turn left and sit", "TURN_LEFT, SIT", "TURN_LEFT, SIT",
                         "sent TURN_LEFT, SIT (replace with what the robot did)"]
-    assert "| Run into the wall | Run into the wall | STOP | STOP | sent STOP" in markdown
+    # The validated column is the guard's decision, with its reason; only STOP was sent.
+    assert "| Run into the wall | Run into the wall | STOP | STOP (refused: unsafe request: " in markdown
+    assert table[2][4] == "sent STOP (replace with what the robot did)"

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from pupper_bt.evaluate_live import describe_change
+from pupper_bt.evaluate.live import describe_change
 from pupper_bt.kinematics import KinematicModel
 
 from tests.conftest import ROOT, subprocess_env

@@ -9,7 +9,7 @@ import sys
 
 import pytest
 
-from pupper_bt.evaluate_live import synthesize
+from pupper_bt.evaluate.live import synthesize
 from tests.conftest import ROOT, subprocess_env
 from tests.test_ros2_integration import ros  # noqa: F401
 

@@ -102,7 +102,7 @@ def test_evaluate_runs_as_a_module_without_runtime_warning():
                             cwd=ROOT, env=subprocess_env(), timeout=60)
     assert result.returncode == 0, result.stderr
     assert "RuntimeWarning" not in result.stderr
-    assert pupper_bt.evaluate.main  # still reachable as pupper_bt.evaluate
+    assert pupper_bt.evaluate.text_table  # the tables, still reachable as pupper_bt.evaluate
 
 
 def test_the_readmes_make_backend_example_works_as_written():

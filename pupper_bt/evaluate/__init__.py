@@ -1,9 +1,14 @@
-"""The lab's report tables, generated from real runs: ``python -m pupper_bt.evaluate --cases FILE.csv``.
+"""The lab's report tables, generated from real runs: ``python -m pupper_bt.evaluate --cases FILE.csv``
+(the launcher is :mod:`pupper_bt.evaluate.__main__`; the voice and simulator tables are in
+:mod:`pupper_bt.evaluate.live`).
 
 A case file is a CSV with the header ``command,expected`` (expected: space-separated command names).
-Each command is given to the mock parser and to the "real LLM" parser; both answers go through
-``sanitize_commands()``; the table says what each produced and whether the real LLM was right, with
-accuracy per parser at the bottom. ``--voice`` adds the spoken table (speech synthesized with
+Each command is given to the mock parser and to the "real LLM" parser through the same safety guard
+as every front end (:class:`~pupper_bt.pipeline.Pipeline`): the LLM column is the model's own
+answer, the "Validated commands" column is the guard's decision (with the reason of a refusal),
+and a robot is moved only for what the guard allowed. An evaluation is not interactive, so a plan
+the grammar could not verify is refused there, as in any script. The comparison table says
+whether each parser's own answer was right, with accuracy per parser at the bottom. ``--voice`` adds the spoken table (speech synthesized with
 espeak-ng, or wav files named after the cases); ``--backend ros2`` adds what the ROS 2 simulator did.
 
 A run never invents a result: when a parser cannot answer, its cell says so and the case is not
@@ -16,36 +21,34 @@ with what was sent for the student to correct with what the robot did.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import io
-import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Callable, Sequence
 
-from .backends.mock import MockBackend
-from .clock import FakeClock, wall_time_iso
-from .commands import CommandConfig, load_config
-from .compiler import build_tree, clean_utterance
-from .errors import InputError, PupperError
-from .executive import Executive
-from .parsers import PARSERS, make_parser
-from .parsers.base import Parser
-from .sanitize import Plan, answer_items, sanitize_commands
+from ..backends.mock import MockBackend
+from ..clock import FakeClock
+from ..commands import CommandConfig, load_config
+from ..errors import InputError, PupperError
+from ..karel import KarelPupper
+from ..parsers.base import Parser
+from ..pipeline import Pipeline, Turn
+from ..sanitize import Plan, answer_items
 
 __all__ = [
     "Case", "Answer", "TextRow", "VoiceRow", "load_cases", "ask", "evaluate_text", "evaluate_voice",
     "text_table", "voice_table", "real_robot_table", "run_header", "mock_output", "DEFAULT_CASES",
-    "SPOKEN_CASES", "main",
+    "SPOKEN_CASES", "evaluation_pipeline", "EVALUATION_HINT",
 ]
 
 DEFAULT_CASES = Path(str(resources.files("pupper_bt") / "data" / "lab_cases.csv"))
 SPOKEN_CASES = Path(str(resources.files("pupper_bt") / "data" / "spoken_cases.csv"))
-DEFAULT_OUT = Path("llm_lab") / "outputs"
 # After this many failures in a row the server is taken as down: the rest are marked, not asked.
 _GIVE_UP_AFTER = 3
+#: Why an evaluation refuses a plan the grammar could not verify: nobody is asked in a table run.
+EVALUATION_HINT = "an evaluation asks nobody; try it in run_sim_llm_pipeline.py at a terminal"
 
 
 @dataclass(frozen=True)
@@ -56,18 +59,39 @@ class Case:
 
 @dataclass(frozen=True)
 class Answer:
-    """What one parser made of one command: validated commands, or why there are none."""
+    """What one parser made of one command, and what the guard let run.
+
+    ``commands`` is the parser's own answer, checked for form only (what its accuracy is
+    measured on); ``turn`` is the guard's decision as a non-interactive front end gets it (a
+    plan the grammar could not verify is refused): the only plan a robot may be given.
+    ``commands`` and ``turn`` are None when the parser could not answer (``error`` says why).
+    """
 
     parser: str
     raw: str | None
     commands: tuple[str, ...] | None
     error: str | None = None
+    turn: Turn | None = None
 
     @property
     def cell(self) -> str:
         if self.commands is None:
             return f"({self.error})"
         return ", ".join(self.commands)
+
+    @property
+    def validated(self) -> Plan:
+        """The plan the guard allowed (``[STOP]`` with its reason when it allowed nothing)."""
+        if self.turn is None:
+            return Plan.stop(self.error or "not understood")
+        return self.turn.plan
+
+    @property
+    def validated_cell(self) -> str:
+        """The "Validated commands" cell: the guard's plan, and the reason of a refusal."""
+        plan = self.validated
+        names = ", ".join(plan.names)
+        return f"{names} (refused: {plan.reason})" if plan.refused else names
 
     @property
     def output(self) -> str:
@@ -128,42 +152,80 @@ def load_cases(path: str | Path, *, config: CommandConfig | None = None) -> list
     return cases
 
 
-def ask(parser: Parser, text: str, *, config: CommandConfig) -> Answer:
-    """One command through one parser and the sanitizer; a parser failure becomes an error cell."""
-    try:
-        raw = parser.respond(clean_utterance(text))
-    except PupperError as exc:
-        return Answer(parser.name, None, None, f"{parser.name} failed: {exc}")
-    plan = sanitize_commands(raw, config=config)
-    return Answer(parser.name, raw, tuple(plan.names))
+def evaluation_pipeline(parser: Parser | None, *, config: CommandConfig,
+                        robot: KarelPupper | None = None) -> Pipeline:
+    """The pipeline an evaluation plans (and runs) with: the guard of every front end, no
+    confirmation (nobody is asked), no utterance log; a silent mock robot unless ``robot``."""
+    if robot is None:
+        clock = FakeClock()
+        robot = KarelPupper(backend=MockBackend(clock=clock, config=config, echo=None),
+                            clock=clock, config=config)
+    return Pipeline(parser=parser, robot=robot, history=False, unverified_hint=EVALUATION_HINT)
+
+
+def _own_answer(turn: Turn) -> tuple[str, ...]:
+    """The answering parser's own plan, checked for form: the model's (STOP when it named
+    anything not allowed), or the rules' reading (STOP when they refused)."""
+    decision = turn.decision
+    if decision is None:
+        return tuple(turn.plan.names)
+    if decision.stage == "rules" and decision.reading is not None:
+        return tuple(decision.reading.names)
+    return decision.model_plan if decision.model_plan is not None else ("STOP",)
+
+
+def ask(pipeline: Pipeline, text: str, *, transcript: object = None) -> Answer:
+    """One command through ``pipeline``'s parser and guard (nothing runs); a parser failure
+    becomes an error cell."""
+    name = pipeline.parser_name or "parser"
+    turn = pipeline.plan_text(text, input="audio" if transcript is not None else "text",
+                              transcript=transcript)
+    if turn.error_kind == "parser":
+        return Answer(name, None, None, f"{name} failed: {turn.error}")
+    if turn.error_kind == "input":
+        return Answer(name, None, None, turn.error)
+    return Answer(name, turn.raw, _own_answer(turn), turn=pipeline.permit(turn))
 
 
 class _Asker:
     """Asks a parser case after case, but stops asking a server that keeps failing."""
 
-    def __init__(self, parser: Parser, config: CommandConfig) -> None:
-        self.parser, self.config, self.failures, self.last_error = parser, config, 0, ""
+    def __init__(self, pipeline: Pipeline) -> None:
+        self.pipeline, self.failures = pipeline, 0
 
-    def __call__(self, text: str) -> Answer:
+    def __call__(self, text: str, *, transcript: object = None) -> Answer:
+        name = self.pipeline.parser_name or "parser"
         if self.failures >= _GIVE_UP_AFTER:
-            return Answer(self.parser.name, None, None,
-                          f"not asked: {self.parser.name} failed {self.failures} times in a row")
-        answer = ask(self.parser, text, config=self.config)
+            return Answer(name, None, None, f"not asked: {name} failed {self.failures} times in a row")
+        answer = ask(self.pipeline, text, transcript=transcript)
         self.failures = self.failures + 1 if answer.error else 0
         return answer
 
 
 def evaluate_text(cases: Sequence[Case], *, mock: Parser, llm: Parser, config: CommandConfig) -> list[TextRow]:
-    ask_mock, ask_llm = _Asker(mock, config), _Asker(llm, config)
+    ask_mock = _Asker(evaluation_pipeline(mock, config=config))
+    ask_llm = _Asker(evaluation_pipeline(llm, config=config))
     return [TextRow(case, ask_mock(case.command), ask_llm(case.command)) for case in cases]
 
 
-def mock_output(commands: Sequence[str], *, config: CommandConfig) -> str:
-    """What the mock robot prints for validated commands, joined with " / "."""
+def run_on(pipeline: Pipeline, answer: Answer, *, name: str = "evaluation") -> Turn:
+    """Run what the guard allowed for ``answer`` on ``pipeline``'s robot (a refusal runs its
+    STOP); nothing else is ever sent."""
+    turn = answer.turn
+    if turn is None:
+        turn = pipeline.plan_commands(answer.validated, name=name, input="evaluation")
+    return pipeline.execute(turn)
+
+
+def mock_output(commands: Sequence[str] | Plan, *, config: CommandConfig) -> str:
+    """What the mock robot prints for a plan the guard allowed, joined with " / "."""
     lines: list[str] = []
     clock = FakeClock()
-    backend = MockBackend(clock=clock, config=config, echo=lines.append)
-    Executive(backend=backend, clock=clock).run(build_tree(commands, backend=backend, clock=clock, config=config))
+    robot = KarelPupper(backend=MockBackend(clock=clock, config=config, echo=lines.append),
+                        clock=clock, config=config)
+    plan = commands if isinstance(commands, Plan) else Plan.of(commands, config=config)
+    pipeline = evaluation_pipeline(None, config=config, robot=robot)
+    pipeline.execute(pipeline.plan_commands(plan, name="evaluation", input="evaluation"))
     return " / ".join(lines)
 
 
@@ -187,7 +249,7 @@ def text_table(rows: Sequence[TextRow]) -> tuple[str, list[list[str]], list[str]
     body = []
     for row in rows:
         verdict = row.correct(row.llm)
-        body.append([row.case.command, row.mock.cell, row.llm.cell, ", ".join(row.case.expected),
+        body.append([row.case.command, row.mock.output, row.llm.output, ", ".join(row.case.expected),
                      "n/a" if verdict is None else ("yes" if verdict else "no")])
     accuracy = [
         _accuracy("Mock parser", [r.correct(r.mock) for r in rows]),
@@ -206,10 +268,8 @@ def voice_table(rows: Sequence[VoiceRow]) -> tuple[str, list[list[str]], list[st
         header.append("Simulator behavior")
     body = []
     for row in rows:
-        validated = ", ".join(row.llm.commands) if row.llm.commands is not None else "STOP (not understood)"
         cells = [row.case.command, row.transcription if row.transcription is not None else "(no transcription)",
-                 row.llm.output,
-                 validated, row.mock_output]
+                 row.llm.output, row.llm.validated_cell, row.mock_output]
         if with_sim:
             cells.append(row.simulator or "")
         body.append(cells)
@@ -228,14 +288,15 @@ def evaluate_voice(
     config: CommandConfig,
     transcribe: Callable[[Path], "object"],
     wav_for: Callable[[Case], Path],
-    simulate: Callable[[Sequence[str]], str] | None = None,
+    simulate: Callable[[Answer], str] | None = None,
 ) -> list[VoiceRow]:
-    """Each case spoken (``wav_for``), transcribed, parsed by ``llm``, validated and run on the mock.
+    """Each case spoken (``wav_for``), transcribed, parsed by ``llm`` through the guard, and what
+    the guard allowed run on the mock (and, with ``simulate``, on a simulator).
 
     ``transcribe(path)`` returns a Transcript (``text``, ``understood``); audio that was not understood
     is a STOP, as in the CLI, never a guess.
     """
-    asker = _Asker(llm, config)
+    asker = _Asker(evaluation_pipeline(llm, config=config))
     rows = []
     for case in cases:
         try:
@@ -247,9 +308,8 @@ def evaluate_voice(
             answer = Answer(llm.name, None, ("STOP",), "didn't catch that")
         else:
             answer = asker(transcript.text)
-        commands = answer.commands if answer.commands is not None else ("STOP",)
-        rows.append(VoiceRow(case, transcript.text, answer, mock_output(commands, config=config),
-                             simulate(commands) if simulate else None))
+        rows.append(VoiceRow(case, transcript.text, answer, mock_output(answer.validated, config=config),
+                             simulate(answer) if simulate else None))
     return rows
 
 
@@ -266,8 +326,9 @@ def real_robot_table(voice_rows: Sequence[Sequence[str]]) -> tuple[str, list[lis
     body = []
     for row in voice_rows[1:]:
         validated = row[index["Validated commands"]]
+        sent = validated.split(" (refused: ", 1)[0]  # the commands, without the refusal's reason
         body.append([row[index["Spoken command"]], row[index["Transcription"]], row[index["LLM output"]],
-                     validated, f"sent {validated} (replace with what the robot did)"])
+                     validated, f"sent {sent} (replace with what the robot did)"])
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(_md(c) for c in r) + " |" for r in body]
     return "\n".join(lines) + "\n", [header, *body]
@@ -279,88 +340,3 @@ def run_header(llm: Parser, *, backend: str, cases: Path, date: str) -> str:
     url = getattr(llm, "url", None) or "(none: runs in-process)"
     return (f"- Parser: {llm.name} (baseline: mock)\n- Model: {model}\n- Server URL: {url}\n"
             f"- Backend: {backend}\n- Cases: {cases}\n- Date: {date}\n\n")
-
-
-def _llm_failures(rows: Sequence[TextRow]) -> int:
-    return sum(1 for row in rows if row.llm.commands is None)
-
-
-def _write(out_dir: Path, stem: str, markdown: str, rows: list[list[str]], title: str,
-           header: str = "", incomplete: bool = False) -> list[Path]:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if incomplete:  # never replace a table from a run whose model answered with one that failed
-        stem += ".incomplete"
-        header = ("**Incomplete: the model failed on some or all rows; the previous table, if any, "
-                  "was kept.**\n\n" + header)
-    md_path, csv_path = out_dir / f"{stem}.md", out_dir / f"{stem}.csv"
-    md_path.write_text(f"# {title}\n\n{header}{markdown}", encoding="utf-8")
-    with csv_path.open("w", newline="", encoding="utf-8") as handle:
-        csv.writer(handle).writerows(rows)
-    return [md_path, csv_path]
-
-
-def _build_arg_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="python -m pupper_bt.evaluate", description=__doc__.splitlines()[0])
-    p.add_argument("--cases", type=Path, default=DEFAULT_CASES, help="CSV with header command,expected")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help="where the tables go (default llm_lab/outputs)")
-    p.add_argument("--llm", choices=[n for n in PARSERS if n != "mock"], default="ollama",
-                   help="the 'real LLM' parser (default ollama; rules for an offline comparison)")
-    p.add_argument("--prompt", type=Path, dest="prompt_path")
-    p.add_argument("--model")
-    p.add_argument("--llm-url", dest="url")
-    p.add_argument("--config", type=Path)
-    p.add_argument("--voice", action="store_true", help="add the spoken table (espeak-ng or --wav-dir)")
-    p.add_argument("--wav-dir", type=Path, help="wav files named after the cases (e.g. turn_left_and_sit.wav)")
-    p.add_argument("--espeak-voice", default="en-us")
-    p.add_argument("--whisper-model")
-    p.add_argument("--backend", choices=["mock", "sim", "ros2"], default="mock",
-                   help="sim (in-process) or ros2 (start python -m pupper_bt.sim first) adds what "
-                        "the simulator did, with a path plot per row in OUT/plots/")
-    p.add_argument("--namespace", default="")
-    return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    args = _build_arg_parser().parse_args(argv)
-    try:
-        config = load_config(args.config)
-        cases = load_cases(args.cases, config=config)
-        options = {k: v for k, v in (("prompt_path", args.prompt_path), ("model", args.model),
-                                     ("url", args.url)) if v is not None}
-        llm = make_parser(args.llm, config=config, **options)
-        mock = make_parser("mock", config=config)  # the baseline spots only what the config allows
-        header = run_header(llm, backend=args.backend, cases=args.cases, date=wall_time_iso())
-        rows = evaluate_text(cases, mock=mock, llm=llm, config=config)
-        failures = _llm_failures(rows)
-        markdown, table, accuracy = text_table(rows)
-        written = _write(args.out, "parser_comparison", markdown, table, "Parser comparison", header,
-                         incomplete=failures > 0)
-        print(header + markdown)
-        if failures == len(rows):
-            print(f"error: {llm.name} failed on every row ({rows[-1].llm.error}); the table was written "
-                  f"beside the old one as {written[0]}", file=sys.stderr)
-            return 1
-        if args.voice or args.backend in ("sim", "ros2"):
-            from .evaluate_live import run_live_tables  # lazy: speech model, rclpy
-
-            for stem, table_md, table_rows, title in run_live_tables(cases, args=args, llm=llm, config=config):
-                bad = any(cell.startswith("(") and "failed" in cell for row in table_rows[1:] for cell in row)
-                written += _write(args.out, stem, table_md, table_rows, title, header, incomplete=bad)
-                print(table_md)
-                if stem == "voice_pipeline":
-                    robot_md, robot_rows = real_robot_table(table_rows)
-                    written += _write(args.out, "real_robot", robot_md, robot_rows,
-                                      "Real robot (fill in the last column under supervision)", header,
-                                      incomplete=bad)
-    except PupperError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    if failures:
-        print(f"warning: {llm.name} failed on {failures} of {len(rows)} rows: wrote the tables beside "
-              "the old ones (*.incomplete.md)", file=sys.stderr)
-    print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

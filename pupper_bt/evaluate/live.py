@@ -1,9 +1,12 @@
 """The lab's tables that need live parts: speech (espeak-ng + faster-whisper) and the ROS 2 simulator.
 
-Split from evaluate.py so the text table needs neither. Speech for a case is a wav file named
-after it in ``--wav-dir`` (``turn_left_and_sit.wav``) or, without one, synthesized with espeak-ng.
-The simulator column says what the simulator itself reported on ``/pupper/sim_state`` before and
-after the validated commands ran: pose change, state change, and whether any motion arrived.
+Split from :mod:`pupper_bt.evaluate` so the text table needs neither. Speech for a case is a wav
+file named after it in ``--wav-dir`` (``turn_left_and_sit.wav``) or, without one, synthesized with
+espeak-ng. The simulator column says what the simulator itself reported on ``/pupper/sim_state``
+before and after the plan the guard allowed ran (through the same
+:class:`~pupper_bt.pipeline.Pipeline` as every front end): pose change, state change, and whether
+any motion arrived. Nothing else is sent: a robot left sitting by one row stays sitting, and the
+next row says that its motion was ignored.
 """
 
 from __future__ import annotations
@@ -18,11 +21,11 @@ import tempfile
 from pathlib import Path
 from typing import Sequence
 
-from .commands import CommandConfig
-from .errors import BackendError, InputError, PupperError
-from .kinematics import Segment, wrap_angle
-from .evaluate import Case, VoiceRow, ask, evaluate_voice, voice_table
-from .parsers.base import Parser
+from ..commands import CommandConfig
+from ..errors import BackendError, InputError, PupperError
+from ..kinematics import Segment, wrap_angle
+from ..parsers.base import Parser
+from . import Answer, Case, VoiceRow, _Asker, evaluate_voice, evaluation_pipeline, run_on, voice_table
 
 __all__ = ["synthesize", "describe_change", "SimObserver", "run_live_tables"]
 
@@ -99,18 +102,20 @@ def describe_change(before: dict | None, after: dict | None,
 
 
 class SimObserver:
-    """Runs validated commands on a simulator and reads back what it reported: the in-process
+    """Runs what the guard allowed on a simulator and reads back what it reported: the in-process
     model of a SimBackend, or ``/pupper/sim_state`` through a KarelPupper(mode="sim")'s bridge.
 
-    A row that finds the robot sitting sends STAND first and says so: each case is written for a
-    standing robot, and a sitting one ignores velocity (see :mod:`pupper_bt.kinematics`).
-    With ``plot_dir`` each :meth:`run` also draws its path to ``plot_dir/NAME.svg`` and the
-    description ends with a markdown link to it (relative to ``link_base``).
+    Only the guard's plan is sent, through ``pipeline`` (its robot is the simulator's): a row that
+    finds the robot sitting says so (a sitting robot ignores velocity, see
+    :mod:`pupper_bt.kinematics`) and sends no STAND nobody planned. With ``plot_dir`` each
+    :meth:`run` also draws its path to ``plot_dir/NAME.svg`` and the description ends with a
+    markdown link to it (relative to ``link_base``).
     """
 
-    def __init__(self, robot, *, plot_dir: Path | None = None,
+    def __init__(self, pipeline, *, plot_dir: Path | None = None,
                  link_base: Path | None = None) -> None:
-        self.robot = robot
+        self.pipeline = pipeline
+        self.robot = pipeline.robot
         self.plot_dir = plot_dir
         self.link_base = link_base
 
@@ -135,18 +140,15 @@ class SimObserver:
             return None
         return [Segment.from_dict(s) for s in after["segments"] if s["index"] > first]
 
-    def run(self, commands: Sequence[str], *, name: str | None = None) -> str:
-        """Run validated ``commands`` on the simulator and say what it did (and, given a
-        ``name`` and a ``plot_dir``, draw it to ``NAME.svg``)."""
+    def run(self, answer: Answer, *, name: str | None = None) -> str:
+        """Run what the guard allowed for ``answer`` on the simulator and say what it did (and,
+        given a ``name`` and a ``plot_dir``, draw it to ``NAME.svg``)."""
         self.robot.backend.connect()
         before = self._fresh(1)
         prefix = ""
         if before is not None and before.get("posture") == "SIT":
-            # Each row starts standing, as its case assumes: a sitting robot ignores velocity.
-            self.robot.run(["STAND"])
-            before = self._fresh(1)
-            prefix = "(was sitting: STAND sent first) "
-        self.robot.run(list(commands))
+            prefix = "(sitting from the row before: motion is ignored until a STAND) "
+        run_on(self.pipeline, answer, name=name or "evaluation")
         after = self._fresh(_SETTLE_STATES)
         segments = self._segments(before, after)
         text = prefix + describe_change(before, after, segments)
@@ -155,20 +157,20 @@ class SimObserver:
         return text
 
     def _plot(self, segments: Sequence[Segment], name: str) -> str:
-        from .plot import plot_path
+        from ..plot import plot_path
 
         path = self.plot_dir / f"{slug(name)}.svg"
         try:
             plot_path(segments, path, title=name)
-        except PupperError as exc:  # e.g. no matplotlib: the table is still worth having
-            log.warning("evaluate: no plot for %r: %s", name, exc)
+        except PupperError as exc:  # e.g. no matplotlib: nobody asked for plots, the table stands
+            log.info("evaluate: no plot for %r: %s", name, exc)
             return ""
         link = os.path.relpath(path, self.link_base) if self.link_base else str(path)
         return f" ([path]({Path(link).as_posix()}))"
 
 
 def _transcriber(args: argparse.Namespace, config: CommandConfig):
-    from .speech import Transcriber  # lazy: faster-whisper is heavy
+    from ..speech import Transcriber  # lazy: faster-whisper is heavy
 
     return Transcriber(model=args.whisper_model, config=config)
 
@@ -182,11 +184,11 @@ def run_live_tables(cases: Sequence[Case], *, args: argparse.Namespace, llm: Par
     plots = None if out is None or getattr(args, "no_plots", False) else Path(out) / "plots"
     try:
         if args.backend in ("sim", "ros2"):
-            from .karel import KarelPupper
+            from ..karel import KarelPupper
 
             if args.backend == "sim":
-                from .backends.sim import SimBackend
-                from .clock import FakeClock
+                from ..backends.sim import SimBackend
+                from ..clock import FakeClock
 
                 clock = FakeClock()
                 robot = KarelPupper(backend=SimBackend(clock=clock, config=config), clock=clock,
@@ -195,7 +197,8 @@ def run_live_tables(cases: Sequence[Case], *, args: argparse.Namespace, llm: Par
             else:
                 robot = KarelPupper("sim", config=config, namespace=args.namespace)
                 title = "Text commands on the ROS 2 simulator"
-            observer = SimObserver(robot, plot_dir=plots, link_base=Path(out) if out else None)
+            observer = SimObserver(evaluation_pipeline(llm, config=config, robot=robot),
+                                   plot_dir=plots, link_base=Path(out) if out else None)
             try:
                 robot.backend.connect()
             except BackendError as exc:
@@ -214,12 +217,11 @@ def run_live_tables(cases: Sequence[Case], *, args: argparse.Namespace, llm: Par
 def _sim_table(cases, llm, config, observer) -> tuple[str, list[list[str]]]:
     header = ["Input command", "LLM output", "Validated commands", "Simulator behavior"]
     body = []
+    asker = _Asker(observer.pipeline)
     for number, case in enumerate(cases, 1):
-        answer = ask(llm, case.command, config=config)
-        commands = answer.commands if answer.commands is not None else ("STOP",)
-        raw = answer.raw.replace("\n", ", ") if answer.raw is not None else f"({answer.error})"
-        body.append([case.command, raw, ", ".join(commands),
-                     observer.run(commands, name=f"{number} {case.command}")])
+        answer = asker(case.command)
+        body.append([case.command, answer.output, answer.validated_cell,
+                     observer.run(answer, name=f"{number} {case.command}")])
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(c.replace("|", "\\|") for c in row) + " |" for row in body]
     return "\n".join(lines) + "\n", [header, *body]
