@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from .errors import TranscriptionError
+from .hints import flag_hint
 
 __all__ = [
     "AudioClip",
@@ -180,7 +181,7 @@ def load_audio(
     path = Path(path)
     try:
         if not path.exists():
-            raise TranscriptionError(f"audio file {path} not found: check the --audio path")
+            raise TranscriptionError(f"audio file {path} not found: check the " + flag_hint("--audio", "--audio path", "path"))
         if path.is_dir():
             raise TranscriptionError(f"{path} is a directory, not an audio file: pass a .wav file")
         size = path.stat().st_size
@@ -191,7 +192,7 @@ def load_audio(
     except OSError as exc:
         raise TranscriptionError(f"audio file {path} cannot be read ({exc.strerror or exc}): pass another file") from exc
     if size == 0:
-        raise TranscriptionError(f"audio file {path} is empty (0 bytes): record again (--record 4) or pass another file")
+        raise TranscriptionError(f"audio file {path} is empty (0 bytes): record again" + flag_hint("--record", " (--record 4)") + " or pass another file")
 
     if size > _MAX_FILE_BYTES:
         raise TranscriptionError(
@@ -255,12 +256,12 @@ def _import_sounddevice() -> Any:
     except ImportError as exc:
         raise TranscriptionError(
             "recording needs the sounddevice package: pip install 'pupper_bt[voice]', "
-            "or record a WAV elsewhere and pass --audio FILE.wav"
+            "or record a WAV elsewhere and pass it" + flag_hint("--audio", " with --audio FILE.wav")
         ) from exc
     except OSError as exc:  # sounddevice raises OSError when the PortAudio library is missing
         raise TranscriptionError(
             "recording needs the PortAudio library (sudo apt install libportaudio2), "
-            "or record a WAV elsewhere and pass --audio FILE.wav"
+            "or record a WAV elsewhere and pass it" + flag_hint("--audio", " with --audio FILE.wav")
         ) from exc
     return sounddevice
 
@@ -285,11 +286,11 @@ def record_audio(
     try:
         seconds = float(seconds)
     except (TypeError, ValueError) as exc:
-        raise TranscriptionError(f"record length must be a number of seconds, not {seconds!r}: use --record 4") from exc
+        raise TranscriptionError(f"record length must be a number of seconds, not {seconds!r}: use 4" + flag_hint("--record", " (--record 4)")) from exc
     if not (MIN_RECORD_S <= seconds <= MAX_RECORD_S):  # also false for NaN
         raise TranscriptionError(
             f"record length must be {MIN_RECORD_S:g} to {MAX_RECORD_S:g} seconds, not {seconds:g}: "
-            f"3-5 s fits one command (--record 4)"
+            f"3-5 s fits one command" + flag_hint("--record", " (--record 4)")
         )
     sd = sounddevice_module if sounddevice_module is not None else _import_sounddevice()
     device_errors = tuple(
@@ -299,7 +300,8 @@ def record_audio(
         info = sd.query_devices(device, kind="input")
     except device_errors as exc:
         raise TranscriptionError(
-            f"no microphone found ({_brief(exc)}): connect one, or record a WAV elsewhere and pass --audio FILE.wav"
+            f"no microphone found ({_brief(exc)}): connect one, or record a WAV elsewhere and pass it"
+            + flag_hint("--audio", " with --audio FILE.wav")
         ) from exc
     rate_hz = int(sample_rate_hz)
     try:
@@ -314,7 +316,8 @@ def record_audio(
         sd.wait()
     except device_errors as exc:
         raise TranscriptionError(
-            f"recording from the microphone failed ({_brief(exc)}): check it, or pass --audio FILE.wav"
+            f"recording from the microphone failed ({_brief(exc)}): check it, or pass a recording"
+            + flag_hint("--audio", " (--audio FILE.wav)")
         ) from exc
     except BaseException:
         sd.stop()  # Ctrl+C while recording: release the device before the interrupt propagates

@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 from .errors import BackendError, InputError
+from .hints import flag_hint
 from .kinematics import Segment
 
 __all__ = ["plot_path", "path_points", "check_plot", "PathRecorder", "PLOT_SUFFIXES"]
@@ -32,8 +33,19 @@ log = logging.getLogger("pupper_bt")
 PLOT_SUFFIXES = (".svg", ".png")
 _SETTLE_REPORTS = 2        # simulator reports to wait for after a run (10 Hz by default)
 _SETTLE_TIMEOUT_S = 2.0
-_NO_REPORT = ("--plot has nothing to draw from: no simulator report on /pupper/sim_state within "
-              "2 s (a real robot sends none; drop --plot, or run python -m pupper_bt.sim)")
+
+
+def _no_report() -> str:
+    plot = flag_hint("--plot", "--plot", "the path plot")
+    return (f"{plot} has nothing to draw from: no simulator report on /pupper/sim_state within 2 s "
+            f"(a real robot sends none; {flag_hint('--plot', 'drop --plot, or ')}run "
+            "`python -m pupper_bt.sim`)")
+
+
+def _needs_sim(backend: str) -> str:
+    return (f"{flag_hint('--plot', '--plot', 'a path plot')} needs "
+            f"{flag_hint('--backend', '--backend sim or ros2', 'the sim or ros2 backend')} "
+            f"(the {backend} backend has no path)")
 
 
 def path_points(segment: Segment, *, step_rad: float = 0.05,
@@ -64,16 +76,16 @@ def check_plot(path: str | Path, *, backend: str) -> None:
     if Path(path).suffix.lower() not in PLOT_SUFFIXES:
         raise InputError(f"cannot plot to {Path(path).name}: use a .svg or .png file name")
     if backend not in ("sim", "ros2"):
-        raise InputError(f"--plot needs --backend sim or ros2 (the {backend} backend has no path)")
+        raise InputError(_needs_sim(backend))
     if importlib.util.find_spec("matplotlib") is None:
-        raise InputError("--plot needs matplotlib: pip install 'pupper_bt[plot]'")
+        raise InputError("a path plot needs matplotlib: pip install 'pupper_bt[plot]'")
 
 
 def _pyplot() -> Any:
     try:
         import matplotlib
     except ImportError as exc:
-        raise InputError("--plot needs matplotlib: pip install 'pupper_bt[plot]'") from exc
+        raise InputError("a path plot needs matplotlib: pip install 'pupper_bt[plot]'") from exc
     matplotlib.use("Agg", force=True)
     matplotlib.rcParams["svg.fonttype"] = "none"  # labels stay text in the SVG
     matplotlib.rcParams["svg.hashsalt"] = "pupper_bt"  # the same run draws the same file
@@ -183,11 +195,11 @@ class PathRecorder:
             self._after = model.counts()["segments_total"]
             return
         if self._bridge() is None:
-            raise InputError(f"--plot works with --backend sim or ros2, not {self._backend.name}")
+            raise InputError(_needs_sim(self._backend.name))
         self._backend.connect()
         state = self._fresh_state(1)
         if not state or "segments_total" not in state:  # a real robot: say so before it moves
-            raise BackendError(_NO_REPORT)
+            raise BackendError(_no_report())
         self._after = int(state["segments_total"])
 
     def segments(self) -> list[Segment]:
@@ -196,7 +208,7 @@ class PathRecorder:
             return self._backend.segments(after=self._after)
         state = self._fresh_state(_SETTLE_REPORTS)
         if not state or "segments" not in state:
-            raise BackendError(_NO_REPORT)
+            raise BackendError(_no_report())
         found = [Segment.from_dict(s) for s in state["segments"] if s["index"] > self._after]
         if found and found[0].index > self._after + 1:
             log.warning("plot: the simulator reports its last %d commands; the first %d of this "

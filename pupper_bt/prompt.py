@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .errors import ConfigError
+from .hints import flag_hint
 
 if TYPE_CHECKING:
     from .commands import CommandConfig
@@ -48,7 +49,8 @@ def load_prompt(path: str | Path | None = None) -> str:
     try:
         size = source.stat().st_size
         if source.is_dir():
-            raise ConfigError(f"prompt path {source} is a directory: give a text file to --prompt")
+            raise ConfigError(f"prompt path {source} is a directory: give a text file"
+                              + flag_hint("--prompt", " to --prompt"))
         if size > MAX_PROMPT_BYTES:
             raise ConfigError(
                 f"prompt file {source} is {size} bytes (limit {MAX_PROMPT_BYTES}): "
@@ -56,7 +58,8 @@ def load_prompt(path: str | Path | None = None) -> str:
             )
         data = source.read_bytes()
     except FileNotFoundError as exc:
-        raise ConfigError(f"prompt file {source} not found: check the --prompt path") from exc
+        raise ConfigError(f"prompt file {source} not found: check the "
+                          + flag_hint("--prompt", "--prompt path", "path")) from exc
     except OSError as exc:
         raise ConfigError(f"cannot read prompt file {source}: {exc.strerror or exc}") from exc
     try:
@@ -70,8 +73,9 @@ def load_prompt(path: str | Path | None = None) -> str:
     text = text.strip()
     if not text:
         raise ConfigError(
-            f"prompt file {source} is empty: write the rules and examples, or drop --prompt "
-            f"to use the packaged one ({DEFAULT_PROMPT_PATH})"
+            f"prompt file {source} is empty: write the rules and examples"
+            + flag_hint("--prompt", f", or drop --prompt to use the packaged one ({DEFAULT_PROMPT_PATH})",
+                        f" (the packaged one is {DEFAULT_PROMPT_PATH})")
         )
     return text
 

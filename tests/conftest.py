@@ -26,6 +26,19 @@ def config():
 
 
 @pytest.fixture
+def cli_flags():
+    """The CLI's flags declared, as ``python -m pupper_bt.run`` does at start-up: library
+    messages may then name them (pupper_bt.hints); restored afterwards."""
+    from pupper_bt import hints
+    from pupper_bt.run import build_arg_parser
+
+    before = hints.accepted_flags()
+    hints.accept_flags(build_arg_parser())
+    yield
+    hints._accepted = before
+
+
+@pytest.fixture
 def lines() -> list[str]:
     """What the mock backend printed, captured instead of printed."""
     return []

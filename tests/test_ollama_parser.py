@@ -124,7 +124,7 @@ def test_a_server_streaming_despite_stream_false_is_joined(llm_server):
 
 # --- failures: each one line, naming the URL, saying what to do --------------------------------
 
-def test_connection_refused():
+def test_connection_refused(cli_flags):
     url = f"http://127.0.0.1:{free_port()}/api/generate"
     with pytest.raises(ParserError) as info:
         OllamaParser(url=url).respond("turn left")
@@ -178,7 +178,7 @@ def test_a_trickling_server_hits_the_total_deadline(llm_server):
     (404, b"404 page not found", "HTTP 404"),
     (403, b"", "HTTP 403"),
 ])
-def test_http_errors(llm_server, status, body, expected):
+def test_http_errors(llm_server, status, body, expected, cli_flags):
     reply = Reply(status=status, json=body) if isinstance(body, dict) else Reply(
         status=status, body=body, content_type="text/html")
     llm_server.script("POST", "/api/generate", reply)
@@ -188,7 +188,7 @@ def test_http_errors(llm_server, status, body, expected):
     assert_one_line_error(info, parser.url, expected)
 
 
-def test_model_not_found_says_ollama_pull(llm_server):
+def test_model_not_found_says_ollama_pull(llm_server, cli_flags):
     llm_server.script("POST", "/api/generate",
                       Reply(status=404, json={"error": 'model "llama3.2:3b" not found, try pulling it first'}))
     parser = parser_for(llm_server, model="llama3.2:3b")
@@ -258,7 +258,7 @@ def test_a_one_megabyte_chunked_answer_is_cut_off_while_reading(llm_server):
     assert_one_line_error(info, parser.url, "answer too large (more than that")
 
 
-def test_server_hangs_up_without_answering(llm_server):
+def test_server_hangs_up_without_answering(llm_server, cli_flags):
     llm_server.script("POST", "/api/generate", Reply(close_without_reply=True))
     parser = parser_for(llm_server)
     with pytest.raises(ParserError) as info:

@@ -80,7 +80,7 @@ def test_base_url_forms(url, base):
     assert openai_base_url(url) == base
 
 
-def test_a_malformed_base_url_says_what_to_set():
+def test_a_malformed_base_url_says_what_to_set(cli_flags):
     with pytest.raises(ParserError, match=r"OPENAI_BASE_URL \(or --llm-url\) like http://localhost:8000/v1"):
         OpenAICompatibleParser(base_url="localhost:8000")
 
@@ -116,7 +116,7 @@ def test_a_refusal_becomes_a_stop_plan_not_a_crash(llm_server):
 
 # --- failures ----------------------------------------------------------------------------------
 
-def test_connection_refused():
+def test_connection_refused(cli_flags):
     base = f"http://127.0.0.1:{free_port()}/v1"
     with pytest.raises(ParserError) as info:
         OpenAICompatibleParser(base_url=base, model="m").respond("x")
@@ -149,7 +149,7 @@ def test_read_timeout_late_reply_is_not_used(llm_server):
     (422, {"detail": [{"msg": "field required", "loc": ["body", "messages"]}]},
      "HTTP 422 (field required)"),
 ])
-def test_http_errors(llm_server, status, payload, expected):
+def test_http_errors(llm_server, status, payload, expected, cli_flags):
     llm_server.script("POST", CHAT, Reply(status=status, json=payload))
     parser = parser_for(llm_server)
     with pytest.raises(ParserError) as info:

@@ -47,7 +47,7 @@ def test_llm_parsers_take_the_cli_options(tmp_path, monkeypatch):
     assert default.model == "llama3.2:3b" and default.prompt.startswith("You translate")
 
 
-def test_a_bad_prompt_path_is_reported_for_llm_parsers(tmp_path):
+def test_a_bad_prompt_path_is_reported_for_llm_parsers(tmp_path, cli_flags):
     with pytest.raises(ConfigError, match="not found: check the --prompt path"):
         make_parser("ollama", prompt_path=str(tmp_path / "missing.txt"))
 
@@ -59,7 +59,7 @@ def test_unknown_parser_name():
 
 # --- auto --------------------------------------------------------------------------------------
 
-def test_auto_picks_ollama_when_it_answers_with_the_model(llm_server):
+def test_auto_picks_ollama_when_it_answers_with_the_model(llm_server, cli_flags):
     llm_server.script("GET", "/api/tags", ollama_tags("llama3.2:3b", "phi3:mini"))
     parser, note = choose_parser(url=f"{llm_server.url}/api/generate", model="llama3.2:3b")
     assert isinstance(parser, OllamaParser)

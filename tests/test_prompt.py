@@ -96,7 +96,7 @@ def test_load_prompt_reads_a_given_file_and_strips_it(tmp_path):
     ],
     ids=["missing", "directory", "empty", "not-utf8", "binary", "too-large"],
 )
-def test_bad_prompt_files_give_one_line_errors(tmp_path, make, expected):
+def test_bad_prompt_files_give_one_line_errors(tmp_path, make, expected, cli_flags):
     path = make(tmp_path)
     with pytest.raises(ConfigError) as info:
         load_prompt(path)

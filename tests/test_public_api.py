@@ -14,7 +14,7 @@ EXPECTED = {
     "CommandConfig", "CommandOutcome", "CommandSpec", "Compiled", "ConfigError", "ExecutionReport",
     "Executive", "FakeClock", "InputError", "KarelPupper", "KinematicModel", "LanguageToTree", "MockBackend", "MockParser",
     "MonotonicClock", "OllamaParser", "OpenAICompatibleParser", "Parser", "ParserError", "Pipeline", "Plan", "Pose", "Posture", "Progress", "PupperError", "Ros2Backend", "RuleParser", "RuleResult", "SafetyGuard", "SimBackend",
-    "StopFallback", "TerminalConfirm", "Transcriber", "Transcript", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "choose_parser", "clean_utterance", "evaluate", "execute_commands", "guarded",
+    "StopFallback", "TerminalConfirm", "Transcriber", "Transcript", "TranscriptionError", "TreeFileError", "Turn", "build_tree", "choose_parser", "clean_utterance", "evaluate", "accept_flags", "execute_commands", "guarded",
     "load_config", "load_prompt", "make_backend", "make_parser", "printable", "record_audio", "sanitize_commands", "speech_to_text", "__version__",
     # labconfig: the config as the one source of the command set
     "answer_items", "render_prompt", "DEFAULT_CONFIG_PATH", "DEFAULT_PROMPT_PATH",

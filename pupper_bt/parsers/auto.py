@@ -18,6 +18,7 @@ from typing import Any, Callable
 
 from ..errors import ParserError
 from .base import Parser
+from ..hints import flag_hint
 from .http_client import HttpJsonClient
 
 __all__ = ["CascadeParser", "choose_parser", "probe_ollama", "PROBE_CONNECT_TIMEOUT_S", "PROBE_READ_TIMEOUT_S"]
@@ -26,7 +27,6 @@ log = logging.getLogger("pupper_bt")
 
 PROBE_CONNECT_TIMEOUT_S = 0.5
 PROBE_READ_TIMEOUT_S = 1.5
-_OFFLINE = "--parser rules skips this check"
 
 
 def _model_names(payload: Any) -> set[str] | None:
@@ -62,7 +62,7 @@ def probe_ollama(
     tags_url = f"{ollama.base_url}/api/tags"
     probe = HttpJsonClient(
         service="Ollama",
-        setting="OLLAMA_URL (or --llm-url)",
+        setting="OLLAMA_URL" + flag_hint("--llm-url", " (or --llm-url)"),
         start_hint="start it with `ollama serve`",
         connect_timeout_s=probe_connect_timeout_s,
         read_timeout_s=probe_read_timeout_s,
@@ -82,7 +82,8 @@ def probe_ollama(
     if not _has_model(names, ollama.model):
         log.info("auto: Ollama at %s lacks %s", ollama.base_url, ollama.model)
         return None, (f"Ollama at {ollama.base_url} has no model {ollama.model}: run "
-                      f"`ollama pull {ollama.model}` or pick one with --model")
+                      f"`ollama pull {ollama.model}` or pick one with "
+                      + flag_hint("--model", "--model", "OLLAMA_MODEL"))
     return ollama, f"{ollama.model} at {ollama.url}"
 
 
@@ -95,8 +96,10 @@ def choose_parser(**options: Any) -> tuple[Parser, str]:
     if ollama is None:
         for key in ("probe_connect_timeout_s", "probe_read_timeout_s"):
             options.pop(key, None)
-        return make_parser("rules", **options), f"parser: rules (offline; {found}); {_OFFLINE}"
-    return ollama, f"parser: ollama ({found}); use --parser rules to run offline"
+        return make_parser("rules", **options), "parser: rules (offline; " + found + ")" + \
+            flag_hint("--parser", "; --parser rules skips this check")
+    return ollama, f"parser: ollama ({found})" + flag_hint("--parser",
+                                                             "; use --parser rules to run offline")
 
 
 class CascadeParser:

@@ -17,6 +17,7 @@ from ..clock import Clock
 from ..commands import CommandConfig, load_config
 from ..errors import ParserError
 from ..prompt import load_prompt, render_prompt
+from ..hints import flag_hint
 from .http_client import HttpJsonClient, HttpReply, check_http_url, error_text, one_line
 
 __all__ = ["OllamaParser", "DEFAULT_OLLAMA_URL", "DEFAULT_OLLAMA_MODEL", "ollama_base_url"]
@@ -25,13 +26,22 @@ log = logging.getLogger("pupper_bt")
 
 DEFAULT_OLLAMA_URL = "http://localhost:11434/api/generate"
 DEFAULT_OLLAMA_MODEL = "llama3.2:3b"
-_SETTING = "OLLAMA_URL (or --llm-url)"
+
+
+def _setting() -> str:
+    """Where the URL is set, in words the running program understands."""
+    return "OLLAMA_URL" + flag_hint("--llm-url", " (or --llm-url)")
+
+
+def _model_setting() -> str:
+    return flag_hint("--model", "--model / ") + "OLLAMA_MODEL"
+
 _ENDPOINTS = ("generate", "chat")
 
 
 def ollama_base_url(url: str) -> str:
     """The server root of an Ollama URL: OLLAMA_URL may name /api/generate, /api/chat or the root."""
-    base = check_http_url(url, setting=_SETTING, example=DEFAULT_OLLAMA_URL)
+    base = check_http_url(url, setting=_setting(), example=DEFAULT_OLLAMA_URL)
     for suffix in ("/api/generate", "/api/chat", "/api/tags", "/api"):
         if base.endswith(suffix):
             return base[: -len(suffix)]
@@ -75,7 +85,7 @@ class OllamaParser:
         extra = {"clock": clock} if clock is not None else {}
         self.http = HttpJsonClient(
             service="Ollama",
-            setting=_SETTING,
+            setting=_setting(),
             start_hint="start it with `ollama serve`",
             connect_timeout_s=connect_timeout_s,
             read_timeout_s=read_timeout_s,
@@ -117,7 +127,7 @@ class OllamaParser:
             raise self.http.fail(
                 self.url,
                 f"the answer is not JSON (starts {one_line(reply.text(), 60)!r})",
-                f"check that {_SETTING} points at an Ollama server",
+                f"check that {_setting()} points at an Ollama server",
             )
         parts: list[str] = []
         for obj in objects:
@@ -139,7 +149,7 @@ class OllamaParser:
             raise self.http.fail(
                 self.url,
                 f"model {self.model} gave an empty answer",
-                "retry, try another model (--model / OLLAMA_MODEL), or check the prompt",
+                f"retry, try another model ({_model_setting()}), or check the prompt",
             )
         return answer
 
@@ -148,7 +158,7 @@ class OllamaParser:
         return self.http.fail(
             self.url,
             f"the answer has no {field} text",
-            f"check that {_SETTING} points at Ollama's /api/{self.endpoint}",
+            f"check that {_setting()} points at Ollama's /api/{self.endpoint}",
         )
 
     def _error_from_server(self, message: str) -> ParserError:
@@ -163,7 +173,7 @@ class OllamaParser:
         return self.http.fail(
             self.url,
             f"model {self.model} is not available ({message})",
-            f"run `ollama pull {self.model}`, or choose a pulled model with --model / OLLAMA_MODEL",
+            f"run `ollama pull {self.model}`, or choose a pulled model with {_model_setting()}",
         )
 
     def _http_error(self, reply: HttpReply, objects: list[Any] | None) -> ParserError:
@@ -178,7 +188,7 @@ class OllamaParser:
             return self.http.fail(
                 self.url,
                 f"HTTP 404 ({shown})",
-                f"check that {_SETTING} points at an Ollama server (.../api/generate)",
+                f"check that {_setting()} points at an Ollama server (.../api/generate)",
             )
         if status == 400 and "format" in shown.lower():
             return self.http.fail(

@@ -18,6 +18,7 @@ from ..clock import Clock
 from ..commands import CommandConfig, load_config
 from ..errors import ParserError
 from ..prompt import load_prompt, render_prompt
+from ..hints import flag_hint
 from .http_client import HttpJsonClient, HttpReply, check_http_url, error_text, one_line
 
 __all__ = ["OpenAICompatibleParser", "DEFAULT_OPENAI_BASE_URL", "openai_base_url"]
@@ -25,15 +26,23 @@ __all__ = ["OpenAICompatibleParser", "DEFAULT_OPENAI_BASE_URL", "openai_base_url
 log = logging.getLogger("pupper_bt")
 
 DEFAULT_OPENAI_BASE_URL = "http://localhost:8000/v1"
-_SETTING = "OPENAI_BASE_URL (or --llm-url)"
-_MODEL_SETTING = "OPENAI_MODEL (or --model)"
+
+
+def _setting() -> str:
+    """Where the URL is set, in words the running program understands."""
+    return "OPENAI_BASE_URL" + flag_hint("--llm-url", " (or --llm-url)")
+
+
+def _model_setting() -> str:
+    return "OPENAI_MODEL" + flag_hint("--model", " (or --model)")
+
 # An honest answer is at most max_commands short names; this bounds a rambling model's run time.
 _MAX_TOKENS = 256
 
 
 def openai_base_url(url: str) -> str:
     """The API base (ending /v1 or whatever prefix the server uses) from a base or full URL."""
-    base = check_http_url(url, setting=_SETTING, example=DEFAULT_OPENAI_BASE_URL)
+    base = check_http_url(url, setting=_setting(), example=DEFAULT_OPENAI_BASE_URL)
     for suffix in ("/chat/completions", "/completions", "/models"):
         if base.endswith(suffix):
             base = base[: -len(suffix)]
@@ -86,7 +95,7 @@ class OpenAICompatibleParser:
         extra = {"clock": clock} if clock is not None else {}
         self.http = HttpJsonClient(
             service="OpenAI-compatible server",
-            setting=_SETTING,
+            setting=_setting(),
             start_hint="start the server (e.g. `python -m llama_cpp.server --model FILE.gguf`)",
             connect_timeout_s=connect_timeout_s,
             read_timeout_s=read_timeout_s,
@@ -159,7 +168,7 @@ class OpenAICompatibleParser:
         ids = [m.get("id") for m in data or [] if isinstance(m, dict) and m.get("id")]
         if not ids:
             raise self.http.fail(
-                url, "no model named and the server lists none", f"set {_MODEL_SETTING}"
+                url, "no model named and the server lists none", f"set {_model_setting()}"
             )
         self.model = str(ids[0])
         log.info("openai-compatible server at %s: using its model %s", self.base_url, self.model)
@@ -173,7 +182,7 @@ class OpenAICompatibleParser:
             raise self.http.fail(
                 self.url,
                 f"the answer is not a JSON object (starts {one_line(reply.text(), 60)!r})",
-                f"check that {_SETTING} points at an OpenAI-compatible /v1 API",
+                f"check that {_setting()} points at an OpenAI-compatible /v1 API",
             )
         payload = objects[0]
         if "error" in payload:
@@ -189,7 +198,7 @@ class OpenAICompatibleParser:
             raise self.http.fail(
                 self.url,
                 "the answer has no choices[0].message",
-                f"check that {_SETTING} points at an OpenAI-compatible /v1 API",
+                f"check that {_setting()} points at an OpenAI-compatible /v1 API",
             ) from exc
         content = message.get("content") if isinstance(message, dict) else None
         if not content and isinstance(message, dict) and message.get("refusal"):
@@ -198,7 +207,7 @@ class OpenAICompatibleParser:
             raise self.http.fail(
                 self.url,
                 f"model {model} gave an empty answer",
-                f"retry, try another model ({_MODEL_SETTING}), or check the prompt",
+                f"retry, try another model ({_model_setting()}), or check the prompt",
             )
         if choice.get("finish_reason") == "length":
             log.warning("model %s hit max_tokens=%d; its answer is cut off", model, self.max_tokens)
@@ -214,17 +223,17 @@ class OpenAICompatibleParser:
         if status in (401, 403):
             return self.http.fail(
                 url, f"HTTP {status}: the API key was refused ({shown})",
-                "set OPENAI_API_KEY (or --api-key) to a valid key",
+                "set OPENAI_API_KEY" + flag_hint("--api-key", " (or --api-key)") + " to a valid key",
             )
         if status == 404 and message and "model" in message.lower():
             return self.http.fail(
                 url,
                 f"model {model} not found ({shown})",
-                f"set {_MODEL_SETTING} to a model the server lists at {self.base_url}/models",
+                f"set {_model_setting()} to a model the server lists at {self.base_url}/models",
             )
         if status == 404:
             return self.http.fail(
-                url, f"HTTP 404 ({shown})", f"check that {_SETTING} ends with the API prefix, e.g. /v1"
+                url, f"HTTP 404 ({shown})", f"check that {_setting()} ends with the API prefix, e.g. /v1"
             )
         if status == 429:
             return self.http.fail(url, f"HTTP 429 rate limited ({shown})", "wait a moment and retry")
