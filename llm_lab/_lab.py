@@ -39,24 +39,48 @@ def utterances(argv, prompt="Command> "):
             yield line
 
 
-def show(turn, parser_label, verbose=False):
-    """The lab's columns for one command, in pipeline order (the robot's lines came before this).
+# Who answered, as the lab's columns name it: the rule parser is not a language model.
+_LABELS = {"rules": "Rule parser", "mock": "Mock parser"}
 
-    The parser's answer is shown as the handout's table writes it (``LLM output: TURN_LEFT, SIT``),
-    whatever its format; ``verbose`` adds the model's raw text (the record keeps it as ``raw``)."""
+
+def label(turn):
+    """``LLM`` for a language model's answer, ``Rule parser`` / ``Mock parser`` otherwise."""
+    return _LABELS.get(turn.parser, "LLM")
+
+
+def show_answer(turn, verbose=False):
+    """What was heard and answered, as the handout's table writes it (``LLM output: TURN_LEFT,
+    SIT``), whatever its format; ``verbose`` adds the model's raw text (the record keeps it as
+    ``raw``). Shown before the person is asked anything."""
     from pupper_bt import answer_items
 
     if turn.transcript is not None:
         print(f"Transcription: {turn.transcript.text}")
     if turn.raw is not None:
         if verbose:
-            print(f"Raw {parser_label} text: {turn.raw.encode('unicode_escape').decode('ascii')}")
-        print(f"{parser_label} output: {', '.join(answer_items(turn.raw)) or '(empty)'}")
+            print(f"Raw {label(turn)} text: {turn.raw.encode('unicode_escape').decode('ascii')}")
+        print(f"{label(turn)} output: {', '.join(answer_items(turn.raw)) or '(empty)'}")
     if turn.error:
-        print(f"error: {turn.error}")
+        print(f"error: {turn.error}", file=sys.stderr)
+
+
+def show_validated(turn):
+    """The plan that will run, after the guard and any confirmation: only that is "validated".
+    A refusal's reason is also said on stderr."""
     validated = ", ".join(turn.plan.names)
     refused = f"  (refused: {turn.plan.reason})" if turn.plan.refused and not turn.error else ""
     print(f"Validated commands: {validated}{refused}")
+    if refused:
+        print(f"refused: {turn.plan.reason}", file=sys.stderr, flush=True)
+
+
+def decide(pipeline, turn, verbose=False):
+    """Show the answer, ask about (or refuse) a plan the grammar could not verify, show the plan
+    that will run: the turn to execute."""
+    show_answer(turn, verbose)
+    turn = pipeline.permit(turn)
+    show_validated(turn)
+    return turn
 
 
 def failed(turn):
@@ -82,19 +106,18 @@ def run_safely(robot, body):
         robot.close()
 
 
-def run_loop(pipeline, argv, parser_label, prompt="Command> ", verbose=False):
+def run_loop(pipeline, argv, prompt="Command> ", verbose=False):
     """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
     if TerminalConfirm.available() and pipeline.confirm is None:
-        # A person is at the terminal: a model plan the rules could not verify is shown and asked
-        # about ("Run MOVE_FORWARD? [y/N]", default no), never run silently.
+        # A person is at the terminal: what the grammar could not verify is shown and asked about
+        # once ("I don't know 'possibly' - I understood: SIT. Run SIT? [y/N]", default no).
         pipeline.confirm = TerminalConfirm()
 
     def body():
         any_failed = False
         for text in utterances(argv, prompt):
             print(f"User command: {text}")
-            turn = pipeline.plan_text(text)
-            show(turn, parser_label, verbose)
+            turn = decide(pipeline, pipeline.plan_text(text), verbose)
             turn = pipeline.execute(turn)
             any_failed |= failed(turn)
             print()

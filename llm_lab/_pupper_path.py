@@ -46,9 +46,12 @@ if not PROMPT_PATH.exists():
 
 
 def load_lab_config():
-    """This folder's commands config; a bad one is one line on stderr and exit 2 (nothing runs)."""
+    """This folder's commands config; a bad one is one line on stderr and exit 2 (nothing runs).
+    Its phrases are checked by the safety guard too (a phrase that reads as a veto is refused)."""
     try:
-        return _pupper_bt.load_config(CONFIG_PATH)
+        config = _pupper_bt.load_config(CONFIG_PATH)
+        _pupper_bt.SafetyGuard(config=config)
+        return config
     except _pupper_bt.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

@@ -10,14 +10,18 @@ ParserError says why and what to do.
 
     python3 real_llm.py "turn left and sit"
     python3 real_llm.py --verbose "turn left and sit"     # also the model's raw text
+
+Run as a script it also shows what the safety guard would let run for that request (the two
+channels: the model's plan runs only when it equals the rule parser's verified reading; see
+README.md); nothing moves.
 """
 
 import sys
 
 import _pupper_path  # noqa: F401
 from _pupper_path import PROMPT_PATH
-from command_parser import CONFIG, sanitize_commands
-from pupper_bt import ParserError, PupperError, answer_items, make_parser
+from command_parser import CONFIG
+from pupper_bt import ParserError, PupperError, SafetyGuard, answer_items, clean_utterance, make_parser
 from _lab import print  # noqa: A004 - escapes control characters in what the model said
 
 _PARSER = None
@@ -62,12 +66,23 @@ if __name__ == "__main__":
     verbose = any(a in ("-v", "--verbose") for a in args)
     text = " ".join(a for a in args if a not in ("-v", "--verbose")) or "Please move forward and then turn left."
     try:
-        raw_json = real_llm_json(text)
+        decision = SafetyGuard(config=CONFIG).decide(clean_utterance(text), _parser())  # one request
     except ParserError as exc:
         print(f"error: {exc}", file=sys.stderr)
         sys.exit(1)
-    lines = answer_items(raw_json)
+    except PupperError as exc:  # unusable input, a bad config
+        print(f"error: {exc}", file=sys.stderr)
+        sys.exit(2)
     if verbose:
-        print("Raw model text:", raw_json.encode("unicode_escape").decode("ascii"))
-    print("LLM output:", ", ".join(lines) or "(empty)")
-    print("Validated commands:", ", ".join(sanitize_commands(lines).names))
+        print("Raw model text:", decision.raw.encode("unicode_escape").decode("ascii"))
+    print("LLM output:", ", ".join(answer_items(decision.raw)) or "(empty)")
+    plan = decision.plan
+    if decision.needs_confirmation:  # nothing here asks anyone: say what a script would do
+        print(f"Validated commands: STOP  (refused: {decision.question[:-1]}; a script refuses "
+              "it, run_sim_llm_pipeline.py at a terminal asks)")
+        print(f"refused: {decision.question}", file=sys.stderr)
+    else:
+        refused = f"  (refused: {plan.reason})" if plan.refused else ""
+        print(f"Validated commands: {', '.join(plan.names)}{refused}")
+        if refused:
+            print(f"refused: {plan.reason}", file=sys.stderr)

@@ -13,13 +13,14 @@ on Ctrl+C and on exit. Try it by hand with the simulator running (`python -m pup
 
     python3 ros2_pupper_bridge.py MOVE_FORWARD TURN_LEFT SIT
 
-The names still go through sanitize_commands(): anything else makes the plan STOP.
+The names still go through sanitize_commands(): anything else makes the plan STOP; and the plan
+keeps the config's limits (max_commands, the motion budget) as every plan does.
 """
 
 import sys
 
 import _pupper_path  # noqa: F401
-from pupper_bt import Ros2Backend, sanitize_commands
+from pupper_bt import Pipeline, Ros2Backend, sanitize_commands
 
 from _lab import run_safely
 from karel_pupper import KarelPupper
@@ -29,11 +30,19 @@ __all__ = ["Ros2Backend", "main"]
 
 def main(argv):
     robot = KarelPupper(mode="sim")
-    plan = sanitize_commands(argv, config=robot.config)
+    # Names typed by a person, not a parser's answer: checked for form, then planned like a tree
+    # file (the same limits as every plan).
+    pipeline = Pipeline(parser=None, robot=robot)
+    turn = pipeline.plan_commands(sanitize_commands(argv, config=robot.config), name="bridge",
+                                  input="bridge")
+    plan = turn.plan
     print("Validated commands:", ", ".join(plan.names) + (f"  (refused: {plan.reason})" if plan.refused else ""))
+    if plan.refused:
+        print(f"refused: {plan.reason}", file=sys.stderr)
 
     def body():
-        report = robot.run(plan)
+        done = pipeline.execute(turn)
+        report = done.report
         print("Sent:", ", ".join(report.events), f"({report.status})")
         return 0 if report.ok and not plan.refused else 1
 

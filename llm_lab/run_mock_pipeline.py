@@ -13,7 +13,7 @@ import sys
 
 from _lab import run_loop
 from karel_pupper import KarelPupper
-from pupper_bt import MockParser, Pipeline
+from pupper_bt import MockParser, Pipeline, accept_flags
 
 
 def main(argv):
@@ -21,9 +21,10 @@ def main(argv):
     p.add_argument("commands", nargs="*", help="commands to run (default: read them interactively)")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the parser's raw text")
     args = p.parse_args(argv)
+    accept_flags(p)  # pupper_bt's hints name only these flags
     robot = KarelPupper(mode="mock")
     pipeline = Pipeline(parser=MockParser(config=robot.config), robot=robot)
-    return run_loop(pipeline, args.commands, "Mock parser", verbose=args.verbose)
+    return run_loop(pipeline, args.commands, verbose=args.verbose)
 
 
 if __name__ == "__main__":

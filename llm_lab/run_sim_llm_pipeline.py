@@ -16,7 +16,7 @@ import sys
 from _lab import run_loop
 from _pupper_path import PROMPT_PATH
 from karel_pupper import KarelPupper
-from pupper_bt import Pipeline, PupperError, make_parser
+from pupper_bt import Pipeline, PupperError, accept_flags, make_parser
 
 
 def main(argv):
@@ -27,13 +27,14 @@ def main(argv):
     p.add_argument("--mode", default="sim", choices=["sim", "mock"], help="mock: no ROS 2 needed")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
+    accept_flags(p)  # pupper_bt's hints name only these flags
     robot = KarelPupper(mode=args.mode, namespace=args.namespace)
     try:
         parser = make_parser(args.parser, config=robot.config, prompt_path=PROMPT_PATH)
     except PupperError as exc:  # e.g. an unreadable llm_prompt.txt
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    return run_loop(Pipeline(parser=parser, robot=robot), args.commands, "LLM", verbose=args.verbose)
+    return run_loop(Pipeline(parser=parser, robot=robot), args.commands, verbose=args.verbose)
 
 
 if __name__ == "__main__":

@@ -14,10 +14,11 @@ understood the robot gets STOP, never a guess. Start `python -m pupper_bt.sim` f
 import argparse
 import sys
 
-from _lab import failed, run_safely, show
+from _lab import decide, failed, run_safely
 from _pupper_path import PROMPT_PATH
 from karel_pupper import KarelPupper
-from pupper_bt import MonotonicClock, Pipeline, Transcriber, make_parser, record_audio
+from pupper_bt import (MonotonicClock, Pipeline, TerminalConfirm, Transcriber, accept_flags, make_parser,
+                       record_audio)
 
 
 def main(argv):
@@ -37,6 +38,7 @@ def main(argv):
     p.add_argument("--namespace", default="")
     p.add_argument("-v", "--verbose", action="store_true", help="also show the model's raw text (JSON)")
     args = p.parse_args(argv)
+    accept_flags(p)  # pupper_bt's hints name only these flags
 
     if (args.audio_stream or args.wake_word) and not args.listen:
         p.error("--audio-stream and --wake-word work only with --listen")
@@ -45,16 +47,19 @@ def main(argv):
                         **({"clock": MonotonicClock()} if args.listen else {}))
 
     def body():
+        # At a terminal, what the grammar could not verify is asked about once ([y/N]); listening,
+        # nobody can be asked, so the listener refuses it.
+        ask = TerminalConfirm() if TerminalConfirm.available() and not args.listen else None
         pipeline = Pipeline(parser=make_parser(args.parser, config=robot.config, prompt_path=PROMPT_PATH),
-                            robot=robot, transcriber=Transcriber(model=args.whisper_model, config=robot.config))
+                            robot=robot, transcriber=Transcriber(model=args.whisper_model, config=robot.config),
+                            confirm=ask)
         if args.listen:
             return listen(pipeline)
         any_failed = False
         while True:
             for path in args.audio or [record_audio(args.record or 4.0)]:
                 print(f"Audio: {path}")
-                turn = pipeline.plan_audio(path)
-                show(turn, "LLM", args.verbose)
+                turn = decide(pipeline, pipeline.plan_audio(path), args.verbose)
                 turn = pipeline.execute(turn)
                 any_failed |= failed(turn)
                 print()

@@ -48,7 +48,7 @@ def test_the_files_the_lab_readme_names_exist():
     for name in re.findall(r"`((?:run_|real_|ros2_|command_|karel_|mock_)\w+\.py|requirements\.txt)`", LAB_README):
         assert (ROOT / "llm_lab" / name).is_file(), name
     requirements = (ROOT / "llm_lab" / "requirements.txt").read_text()
-    for package in ("requests", "sounddevice", "scipy", "faster-whisper", "-e .."):
+    for package in ("requests", "sounddevice", "scipy", "faster-whisper", "-e ..[voice]"):
         assert package in requirements.splitlines()
 
 

@@ -70,3 +70,8 @@ def test_the_handouts_venv_then_requirements(lab_checkout):
     result = subprocess.run([str(python), "run_mock_pipeline.py", "Turn left and sit"], cwd=lab,
                             capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
     assert "Validated commands: TURN_LEFT, SIT" in result.stdout, result.stderr
+    # The speech model comes with requirements.txt (the voice extra): no --whisper-model needed.
+    found = subprocess.run([str(python), "-c", "from pupper_bt.speech import resolve_model; "
+                            "print(resolve_model()[1])"], cwd=lab, capture_output=True, text=True,
+                           timeout=120, stdin=subprocess.DEVNULL)
+    assert found.returncode == 0 and "tiny.en (bundled" in found.stdout, found.stderr

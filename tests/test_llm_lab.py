@@ -67,7 +67,7 @@ def test_mock_pipeline_with_stdin_closed_ends_cleanly():
 
 def test_mock_pipeline_bad_input_is_an_error_line_not_motion():
     result = lab("run_mock_pipeline.py", "x" * 3000)
-    assert "error: input is 3000 characters long" in result.stdout
+    assert "error: input is 3000 characters long" in result.stderr   # errors go to stderr
     assert "[MOCK PUPPER]" not in result.stdout and "Traceback" not in result.stderr
 
 
