@@ -2,9 +2,10 @@
 and says in one line what to install when the environment lacks a package.
 
 This folder's commands_config.json and llm_prompt.txt are *the student's files*: the lab scripts load
-them (edit them to change what the robot may do). In the repository they are identical to the
-packaged pupper_bt/commands_config.json and llm_prompt.txt (a test keeps them so); if one is
-deleted, the packaged file is used instead.
+them (edit them to change what the robot may do). In the repository commands_config.json is
+identical to the packaged pupper_bt/commands_config.json, and llm_prompt.txt is the packaged
+template (llm_prompt.template.txt here) filled from it, so the handout's own example can send it as
+it is (tests keep both so); if one is deleted, the packaged file is used instead.
 """
 
 import sys

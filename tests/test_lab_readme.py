@@ -53,5 +53,6 @@ def test_the_files_the_lab_readme_names_exist():
 
 
 def test_the_lab_copies_are_the_packaged_files():
-    for name in ("commands_config.json", "llm_prompt.txt"):
-        assert (ROOT / "llm_lab" / name).read_bytes() == (ROOT / "pupper_bt" / name).read_bytes(), name
+    for lab, packaged in (("commands_config.json", "commands_config.json"),
+                          ("llm_prompt.template.txt", "llm_prompt.txt")):
+        assert (ROOT / "llm_lab" / lab).read_bytes() == (ROOT / "pupper_bt" / packaged).read_bytes(), lab

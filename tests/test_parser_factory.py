@@ -170,3 +170,44 @@ def test_lab_real_llm_script_runs_from_inside_llm_lab(llm_server):
     assert result.returncode == 0, result.stderr
     assert "Validated commands: TURN_LEFT, SIT" in result.stdout
     assert "pupper_bt." not in (ROOT / "llm_lab" / "real_llm.py").read_text()  # public API only
+
+
+HANDOUT_EXAMPLE = '''
+import requests
+from pathlib import Path
+ROOT = Path(__file__).resolve().parent
+PROMPT_PATH = ROOT / "llm_prompt.txt"
+def real_llm_response(user_text):
+    prompt = PROMPT_PATH.read_text(encoding="utf-8")
+    response = requests.post(
+        "http://localhost:11434/api/generate",
+        json={
+            "model": "llama3.2:3b",
+            "prompt": prompt + "\\n\\nUser: " + user_text + "\\nCommands:",
+            "stream": False,
+            "options": { "temperature": 0 }
+        },
+        timeout=60
+    )
+    response.raise_for_status()
+    return response.json()["response"].strip()
+'''
+
+
+def test_the_handouts_own_real_llm_response_example_sends_no_placeholder(llm_server, tmp_path):
+    """The handout's example, verbatim (only its URL aimed at the fake server), beside the lab's
+    llm_prompt.txt: the model receives the filled prompt, never {allowed_commands} (issue 18.3)."""
+    llm_server.script("POST", "/api/generate", ollama_generate("TURN_LEFT\nSIT"))
+    code = HANDOUT_EXAMPLE.replace("http://localhost:11434", llm_server.url)
+    import shutil
+
+    shutil.copy(ROOT / "llm_lab" / "llm_prompt.txt", tmp_path / "llm_prompt.txt")   # the lab's file
+    script = tmp_path / "real_llm.py"
+    script.write_text(code + "\nprint(real_llm_response('Turn left and sit'))\n")
+    result = subprocess.run([sys.executable, script.name], cwd=tmp_path, capture_output=True,
+                            text=True, timeout=60, env=subprocess_env())
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["TURN_LEFT", "SIT"]
+    prompt = llm_server.requests[0].json["prompt"]
+    assert "{" + "allowed_commands}" not in prompt and "{" + "phrases}" not in prompt
+    assert "\nMOVE_FORWARD\nMOVE_BACKWARD\n" in prompt and "Never answer more than 8 commands" in prompt

@@ -12,7 +12,8 @@ from pupper_bt.commands import Command
 from pupper_bt.prompt import DEFAULT_PROMPT_PATH, MAX_PROMPT_BYTES, load_prompt
 from tests.conftest import ROOT
 
-LAB_PROMPT = ROOT / "llm_lab" / "llm_prompt.txt"
+LAB_PROMPT = ROOT / "llm_lab" / "llm_prompt.template.txt"
+LAB_RENDERED = ROOT / "llm_lab" / "llm_prompt.txt"
 
 
 def examples(prompt: str) -> list[tuple[str, list[str]]]:
@@ -25,8 +26,21 @@ def examples(prompt: str) -> list[tuple[str, list[str]]]:
 
 def test_lab_copy_is_identical_to_the_packaged_prompt():
     assert LAB_PROMPT.read_bytes() == DEFAULT_PROMPT_PATH.read_bytes(), (
-        "llm_lab/llm_prompt.txt drifted from pupper_bt/llm_prompt.txt: copy one over the other"
+        "llm_lab/llm_prompt.template.txt drifted from pupper_bt/llm_prompt.txt: copy one over the other"
     )
+
+
+def test_the_labs_llm_prompt_txt_is_the_template_filled_from_the_lab_config():
+    """The handout's own real_llm_response example sends llm_prompt.txt as it is: it must hold
+    no placeholder (issue 18.3), and be exactly what real_llm.py sends."""
+    from pupper_bt import load_config, render_prompt
+
+    text = LAB_RENDERED.read_text(encoding="utf-8")
+    assert not any(p in text for p in ("{allowed_commands}", "{phrases}", "{max_commands}"))
+    lab_config = load_config(ROOT / "llm_lab" / "commands_config.json")
+    assert text.strip() == render_prompt(load_prompt(LAB_PROMPT), lab_config), (
+        "llm_lab/llm_prompt.txt is stale: re-render it from llm_prompt.template.txt (llm_lab/README.md)")
+    assert render_prompt(text.strip(), lab_config) == text.strip()   # and real_llm.py sends it as is
 
 
 def test_packaged_prompt_names_every_allowed_command_and_the_rules():
