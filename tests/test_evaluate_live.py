@@ -111,10 +111,12 @@ def test_evaluate_backend_sim_builds_the_column_and_one_plot_per_row(tmp_path):
                                "pose x +0.20 m, y +0.00 m")
     assert cells[1].startswith("TURN_LEFT: forward +0.00 m, left +0.00 m, turn +0.80 rad; theta +0.80 rad")
     assert cells[2].startswith("received SIT; state STAND -> SIT; no motion received")
-    # The second "Move forward." finds the robot sitting: STAND first, then it walks.
-    assert cells[3].startswith("(was sitting: STAND sent first) MOVE_FORWARD: forward +0.20 m")
+    # The second "Move forward." finds the robot sitting: no STAND nobody planned is sent, and
+    # the row says the motion was ignored (issue 18.1).
+    assert cells[3].startswith("(sitting from the row before: motion is ignored until a STAND) "
+                               "MOVE_FORWARD ignored: sitting")
     for name, drawn in (("1_move_forward", 1), ("2_turn_left", 1), ("3_sit_down", 0),
-                        ("4_move_forward", 1)):
+                        ("4_move_forward", 0)):
         plot = tmp_path / "sim" / "plots" / f"{name}.svg"
         assert len([k for k in svg_paths(plot) if k.startswith("segment-")]) == drawn, name
 

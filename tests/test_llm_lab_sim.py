@@ -37,7 +37,7 @@ def test_unreachable_llm_is_one_error_line_and_stop(ros):
     result = lab(ros, "run_sim_llm_pipeline.py", "Move forward.",
                  OLLAMA_URL="http://127.0.0.1:9/api/generate")
     assert result.returncode == 1
-    errors = [l for l in result.stdout.splitlines() if l.startswith("error:")]
+    errors = [l for l in result.stderr.splitlines() if l.startswith("error:")]   # on stderr
     assert len(errors) == 1 and "127.0.0.1:9" in errors[0] and "--parser rules" in errors[0]
     state = probe.wait_state(lambda s: s["high_level_received"] == ["STOP"], timeout_s=30)["state"]
     assert state["nonzero_twists_received"] == 0 and state["x_m"] == 0.0

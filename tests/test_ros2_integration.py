@@ -387,3 +387,18 @@ def test_sim_backend_and_the_ros_simulator_agree_on_the_final_pose(ros):
     assert state["y_m"] == pytest.approx(expected.y_m, abs=PLAN_TOLERANCE_M)
     assert math.remainder(state["theta_rad"] - expected.theta_rad, math.tau) == pytest.approx(
         0.0, abs=PLAN_TOLERANCE_RAD)
+
+
+def test_a_sitting_robots_ignored_motion_is_said_where_the_person_is_looking(ros):
+    """The simulator ignores velocity while sitting and says so in its own terminal; the program
+    that sent the motion says it too (issue 18.2), on stderr."""
+    sim, probe = ros.up()
+    code, result, _ = finish(ros.cli("sit down, then walk forward"))
+    assert code == 0 and result["commands"] == ["SIT", "MOVE_FORWARD"], result
+    cli = ros.cli("walk forward")
+    code, result, _ = finish(cli)
+    said = "ignored: sitting (MOVE_FORWARD); the robot moves only after STAND"
+    deadline = CLOCK.now() + 5.0  # the stderr reader may still be at the pipe's last bytes
+    while said not in cli.stderr and CLOCK.now() < deadline:
+        CLOCK.sleep(0.05)
+    assert code == 0 and said in cli.stderr, cli.stderr

@@ -17,6 +17,7 @@ from typing import Any
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
 from ..errors import BackendError
+from ..kinematics import IGNORED_SITTING_MESSAGE
 from ..ros2.bridge import PupperBridge
 from ..ros2.runtime import CMD_VEL_TOPIC, HIGH_LEVEL_TOPIC, normalise_namespace
 from .base import ActionState, BaseBackend, Progress
@@ -130,6 +131,11 @@ class Ros2Backend(BaseBackend):
                 "the ros2 backend is not connected: call connect() first (or use `with backend:`)"
             )
         if spec.kind == "motion":
+            state = self._bridge.sim_state
+            if state is not None and state.get("posture") == "SIT":
+                # The simulator says so in its own terminal; this says it where the person is
+                # looking (the program that sent it), as the in-process simulator's echo does.
+                log.warning("%s", IGNORED_SITTING_MESSAGE.format(label=command.value))
             started = self._active.started_at if self._active is not None else self._clock.now()
             self._bridge.start_motion(
                 linear_x_mps=spec.linear_x_mps,
