@@ -176,7 +176,7 @@ class Pipeline:
         """The turn as it may run: a plan the grammar could not verify is asked about once
         (``confirm``), allowed (``allow_unverified``) or refused with the reason; any other turn
         is returned as it is. Safe to call again: a turn is asked about only once."""
-        if not turn.needs_confirmation:
+        if not turn.needs_confirmation or turn.plan.refused:
             return turn
         names = ", ".join(turn.plan.names)
         question = turn.decision.question if turn.decision is not None else f"Unverified: {names}."

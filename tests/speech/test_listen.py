@@ -6,12 +6,11 @@ One test runs the real command line in real time."""
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from pupper_bt import KarelPupper, LockstepClock, MockBackend, Pipeline, RuleParser, Turn
+from pupper_bt import KarelPupper, LockstepClock, MockBackend, Pipeline, RuleParser
 from pupper_bt.audio import load_audio, write_wav
 from pupper_bt.history import read_history
 from pupper_bt.voice import ListenOptions, Listener, WavStreamSource
@@ -112,17 +111,16 @@ def test_with_a_wake_word_ordinary_speech_moves_nothing(stream, tmp_path):
     assert backend.events == ("turn left",)                        # only the wake-word command moved
 
 
-@dataclass(frozen=True)
-class _UnverifiedTurn(Turn):
-    needs_confirmation: bool = True
-
-
 class _UnverifiedPipeline(Pipeline):
-    """Every plan comes back as an unverified model plan (the lead's Turn.needs_confirmation)."""
+    """Every plan comes back as an unverified model plan (Turn.needs_confirmation), as if a
+    language model had answered a request the grammar could not verify."""
 
     def plan_text(self, text, **kwargs):
+        from dataclasses import replace
+
         turn = super().plan_text(text, **kwargs)
-        return _UnverifiedTurn(**{f: getattr(turn, f) for f in Turn.__dataclass_fields__})
+        return replace(turn, parser="ollama",
+                       decision=replace(turn.decision, stage="ollama", verified=False))
 
 
 def test_a_plan_that_needs_confirmation_is_refused_in_listen_mode(stream, transcriber, tmp_path):
