@@ -51,7 +51,7 @@ def test_voice_pipeline_bad_audio_never_moves(tmp_path):
     bad.write_bytes(b"RIFF\x00\x00\x00\x00WAVEjunk" * 10)
     result = voice_script("--audio", str(bad), "--mode", "mock", "--parser", "rules")
     assert result.returncode == 1 and "Traceback" not in result.stderr
-    assert "error: " in result.stdout and "[MOCK PUPPER]" not in result.stdout
+    assert "error: " in result.stderr and "[MOCK PUPPER]" not in result.stdout   # errors on stderr
 
 
 def test_voice_pipeline_drives_the_ros_simulator(ros, spoken):
@@ -79,5 +79,5 @@ def test_evaluate_voice_table(tmp_path, spoken):
     assert rows[0] == ["Spoken command", "Transcription", "LLM output", "Validated commands", "Mock output"]
     assert rows[1][1] == "Turn left and sit." and rows[1][3] == "TURN_LEFT, SIT"
     assert rows[1][4] == "[MOCK PUPPER] turn left / [MOCK PUPPER] sit"
-    assert rows[2][3] == "STOP" and rows[2][4] == "[MOCK PUPPER] stop"
+    assert rows[2][3].startswith("STOP (refused: unsafe request") and rows[2][4] == "[MOCK PUPPER] stop"
     assert "Spoken commands: 2/2 correct (100%)" in (tmp_path / "out" / "voice_pipeline.md").read_text()
