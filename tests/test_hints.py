@@ -46,6 +46,8 @@ PENDING = {
 # (program, how to start it, its entry module) -- a program without argparse lists its flags.
 PROGRAMS = {
     "pupper_bt.run": ([sys.executable, "-m", "pupper_bt.run"], ROOT / "pupper_bt" / "run.py", None),
+    "pupper_bt.console": ([sys.executable, "-m", "pupper_bt.console"],
+                          ROOT / "pupper_bt" / "console" / "__main__.py", None),
     "pupper_bt.evaluate": ([sys.executable, "-m", "pupper_bt.evaluate"],
                            ROOT / "pupper_bt" / "evaluate" / "__main__.py", None),
     "run_mock_pipeline.py": ([sys.executable, "run_mock_pipeline.py"], LAB / "run_mock_pipeline.py", None),
