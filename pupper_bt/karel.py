@@ -10,6 +10,7 @@ get the same timeouts, STOP fallbacks and always-stop-on-exit as the CLI.
 from __future__ import annotations
 
 import logging
+from dataclasses import replace
 from typing import Callable, Iterable, Literal
 
 from .backends import make_backend
@@ -69,8 +70,19 @@ class KarelPupper:
         return build_tree(commands, backend=self.backend, clock=self.clock, config=self.config, name=name)
 
     def run(self, commands: Plan | Iterable[Command | str]) -> ExecutionReport:
-        """Run ``commands`` (already validated) as one plan; the robot ends stopped on any failure."""
-        return self.run_tree(self.build(commands))
+        """Run ``commands`` (already validated) as one plan; the robot ends stopped on any failure.
+
+        The plan keeps the config's limits as every plan does (max_commands, the motion budget:
+        :func:`pupper_bt.guard.admit`); one that breaks them runs only STOP and reports FAILURE
+        with the reason."""
+        from .guard import admit  # the guard reads the rule grammar: loaded on first use
+
+        plan = commands if isinstance(commands, Plan) else Plan.of(commands)
+        admitted = admit(plan, config=self.config)
+        report = self.run_tree(self.build(admitted))
+        if admitted is not plan and not plan.refused:
+            report = replace(report, status="FAILURE", reason=admitted.reason or "")
+        return report
 
     def run_tree(self, root) -> ExecutionReport:
         """Tick ``root`` to completion; connects to the robot on first use."""

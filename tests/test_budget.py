@@ -150,3 +150,16 @@ def test_the_packaged_trees_fit_the_packaged_config():
     for path in sorted((ROOT / "pupper_bt" / "trees").glob("*.json")):
         tree = load_tree(path)
         assert load_config().plan_problem(tree.commands()) is None, path.name
+
+
+def test_the_labs_execute_commands_keeps_the_budget_too(tmp_path, data, clock, lines):
+    from pupper_bt import execute_commands
+
+    data["max_commands"] = 16
+    config = load_config(write(tmp_path, data))
+    robot = KarelPupper(backend=MockBackend(clock=clock, config=config, echo=lines.append),
+                        clock=clock, config=config)
+    report = execute_commands(robot, ["MOVE_FORWARD"] * 11)
+    assert report.status == "FAILURE" and "travels 2.20 m" in report.reason
+    assert lines == ["[MOCK PUPPER] stop"]
+    assert execute_commands(robot, ["MOVE_FORWARD"] * 2).ok
