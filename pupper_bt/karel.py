@@ -78,8 +78,9 @@ class KarelPupper:
         from .guard import admit  # the guard reads the rule grammar: loaded on first use
 
         plan = commands if isinstance(commands, Plan) else Plan.of(commands)
+        root = self.build(plan)  # a command the config does not enable: ConfigError, nothing runs
         admitted = admit(plan, config=self.config)
-        report = self.run_tree(self.build(admitted))
+        report = self.run_tree(root if admitted is plan else self.build(admitted))
         if admitted is not plan and not plan.refused:
             report = replace(report, status="FAILURE", reason=admitted.reason or "")
         return report
