@@ -35,6 +35,7 @@ from .pipeline import Pipeline, Turn
 from .render import graphviz_available, render, unicode_tree
 from .signals import INTERRUPTED_EXIT_CODE, StopSignals
 from .terminal import EscapingFormatter, error_line, printable
+from .treefile import example_trees
 
 __all__ = ["main", "build_arg_parser"]
 
@@ -75,7 +76,7 @@ def build_arg_parser() -> argparse.ArgumentParser:
     source.add_argument("--record", metavar="SECONDS", type=float, help="record from the microphone (3-5 s)")
     source.add_argument("--tree", metavar="FILE.json|NAME", type=Path,
                         help="run a tree file, e.g. trees/greeting.json, or a packaged example by name: "
-                             + ", ".join(_example_trees()))
+                             + ", ".join(example_trees()))
     source.add_argument("--listen", action="store_true",
                         help='listen continuously and act when speech ends; say "stop" to interrupt (see --audio-stream)')
     p.add_argument("--parser", choices=PARSERS, default="auto",
@@ -142,25 +143,6 @@ def _echo_to(stream):
             pass
 
     return echo
-
-
-def _example_trees() -> list[str]:
-    """The names of the tree files packaged with pupper_bt (``--tree greeting``)."""
-    return sorted(p.stem for p in _TREES_DIR.glob("*.json"))
-
-
-_TREES_DIR = Path(__file__).with_name("trees")
-
-
-def _tree_path(value: Path) -> Path:
-    """``value`` as given if it exists (or looks like a path), else the packaged example by name."""
-    if value.exists() or value.suffix or len(value.parts) > 1:
-        return value
-    packaged = _TREES_DIR / f"{value.name}.json"
-    if packaged.is_file():
-        return packaged
-    raise InputError(f"no tree file {value} and no packaged example called {value.name!r}: "
-                     f"give a path, or one of {', '.join(_example_trees())}")
 
 
 def _read_text(value: str) -> str | bytes:
@@ -271,9 +253,9 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 
     name = "plan"
     if args.tree is not None:
-        from .treefile import load_tree
+        from .treefile import load_tree, tree_path
 
-        tree = load_tree(_tree_path(args.tree), config=config)
+        tree = load_tree(tree_path(args.tree), config=config)
         out.field("tree file", f"{args.tree} ({tree.name}: {tree.description})")
         pipeline = ctx["pipeline"] = Pipeline(parser=None, robot=robot, history=history)
         turn = pipeline.plan_commands(tree.plan(), name=tree.name)

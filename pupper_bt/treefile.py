@@ -20,11 +20,12 @@ from typing import Annotated, Literal, Union
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from .commands import Command, CommandConfig, load_config
-from .errors import TreeFileError
+from .errors import InputError, TreeFileError
 from .jsonfile import load_model
 from .sanitize import Plan
 
-__all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "MAX_TREE_COMMANDS", "TREE_FORMAT"]
+__all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "tree_path", "example_trees",
+           "MAX_TREE_COMMANDS", "TREE_FORMAT"]
 
 TREE_FORMAT = "pupper_bt.tree/1"
 MAX_TREE_COMMANDS = 64
@@ -109,6 +110,25 @@ def load_tree(path: str | Path, *, config: CommandConfig | None = None) -> TreeF
         raise TreeFileError(f"tree file {path}: {problem}: lower its repeat counts, or raise the "
                             "limit in the commands config")
     return tree
+
+
+_TREES_DIR = Path(__file__).with_name("trees")
+
+
+def example_trees() -> list[str]:
+    """The names of the tree files packaged with pupper_bt (``--tree greeting``)."""
+    return sorted(p.stem for p in _TREES_DIR.glob("*.json"))
+
+
+def tree_path(value: Path) -> Path:
+    """``value`` as given if it exists (or looks like a path), else the packaged example by name."""
+    if value.exists() or value.suffix or len(value.parts) > 1:
+        return value
+    packaged = _TREES_DIR / f"{value.name}.json"
+    if packaged.is_file():
+        return packaged
+    raise InputError(f"no tree file {value} and no packaged example called {value.name!r}: "
+                     f"give a path, or one of {', '.join(example_trees())}")
 
 
 def save_tree(tree: TreeFile, path: str | Path) -> Path:
