@@ -2,9 +2,10 @@
 and says in one line what to install when the environment lacks a package.
 
 This folder's commands_config.json and llm_prompt.txt are *the student's files*: the lab scripts load
-them (edit them to change what the robot may do). In the repository they are identical to the
-packaged pupper_bt/commands_config.json and llm_prompt.txt (a test keeps them so); if one is
-deleted, the packaged file is used instead.
+them (edit them to change what the robot may do). In the repository commands_config.json is
+identical to the packaged pupper_bt/commands_config.json, and llm_prompt.txt is the packaged
+template (llm_prompt.template.txt here) filled from it, so the handout's own example can send it as
+it is (tests keep both so); if one is deleted, the packaged file is used instead.
 """
 
 import sys
@@ -46,9 +47,12 @@ if not PROMPT_PATH.exists():
 
 
 def load_lab_config():
-    """This folder's commands config; a bad one is one line on stderr and exit 2 (nothing runs)."""
+    """This folder's commands config; a bad one is one line on stderr and exit 2 (nothing runs).
+    Its phrases are checked by the safety guard too (a phrase that reads as a veto is refused)."""
     try:
-        return _pupper_bt.load_config(CONFIG_PATH)
+        config = _pupper_bt.load_config(CONFIG_PATH)
+        _pupper_bt.SafetyGuard(config=config)
+        return config
     except _pupper_bt.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         raise SystemExit(2) from None

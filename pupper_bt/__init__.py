@@ -40,6 +40,7 @@ from .terminal import printable
 from .confirm import TerminalConfirm
 from .robot_profile import RobotProfile
 from .supervise import NOT_INTERACTIVE, Supervisor
+from .hints import accept_flags
 
 __version__ = "0.1.0"
 
@@ -53,8 +54,7 @@ _LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speec
 
 def __getattr__(name: str):
     if name == "evaluate":
-        # The report module, imported on first use: imported here eagerly, `python -m
-        # pupper_bt.evaluate` would find it already loaded and warn (runpy's double import).
+        # The report tables, imported on first use: a text command never pays for them.
         import importlib
 
         return importlib.import_module(".evaluate", __name__)
@@ -123,6 +123,7 @@ __all__ = [
     "TranscriptionError",
     "TreeFileError",
     "Turn",
+    "accept_flags",
     "answer_items",
     "WavStreamSource",
     "build_tree",

@@ -27,7 +27,8 @@ from .clock import FakeClock, MonotonicClock
 from .commands import load_config
 from .confirm import TerminalConfirm
 from .errors import HistoryError, InputError, PupperError
-from .history import append_record, check_history, new_record_id
+from .hints import accept_flags
+from .history import append_record, check_history, new_record_id, utterance_record
 from .karel import KarelPupper
 from .parsers import PARSERS, make_parser
 from .pipeline import Pipeline, Turn
@@ -35,6 +36,7 @@ from .render import graphviz_available, render, unicode_tree
 from .signals import INTERRUPTED_EXIT_CODE, StopSignals
 from .supervise import Supervisor, check_real_run, real_robot_only
 from .terminal import EscapingFormatter, error_line, printable
+from .treefile import example_trees
 
 __all__ = ["main", "build_arg_parser"]
 
@@ -75,7 +77,7 @@ def build_arg_parser() -> argparse.ArgumentParser:
     source.add_argument("--record", metavar="SECONDS", type=float, help="record from the microphone (3-5 s)")
     source.add_argument("--tree", metavar="FILE.json|NAME", type=Path,
                         help="run a tree file, e.g. trees/greeting.json, or a packaged example by name: "
-                             + ", ".join(_example_trees()))
+                             + ", ".join(example_trees()))
     source.add_argument("--listen", action="store_true",
                         help='listen continuously and act when speech ends; say "stop" to interrupt (see --audio-stream)')
     source.add_argument("--emergency-stop", action="store_true",
@@ -85,10 +87,10 @@ def build_arg_parser() -> argparse.ArgumentParser:
                    help="auto (default): the offline rule parser; only a request it cannot verify "
                         "goes to Ollama at OLLAMA_URL, if reachable")
     p.add_argument("--allow-unverified", action="store_true",
-                   help="run a language model's plan for a request the rules could not verify "
-                        "without asking (the safety veto and limits still apply)")
-    p.add_argument("--backend", choices=BACKENDS, default="mock",
-                   help="mock (default) prints; sim simulates; ros2 drives the ROS 2 simulator; "
+                   help="run a language model's plan for a request the grammar could not verify "
+                        "without asking (the safety veto and limits still apply; the rules' own "
+                        "partial reading is always asked about)")
+    p.add_argument("--backend", choices=BACKENDS, default="mock", help="mock (default) prints; sim simulates; ros2 drives the ROS 2 simulator; "
                         "pupper-v3 drives a real Pupper v3 (every plan is confirmed by a person)")
     p.add_argument("--dry-run", action="store_true", help="compile and show the tree; execute nothing")
     p.add_argument("--render", metavar="PATH", type=Path, help="draw the tree to PATH (.dot; .svg/.png need Graphviz)")
@@ -148,25 +150,6 @@ def _echo_to(stream):
     return echo
 
 
-def _example_trees() -> list[str]:
-    """The names of the tree files packaged with pupper_bt (``--tree greeting``)."""
-    return sorted(p.stem for p in _TREES_DIR.glob("*.json"))
-
-
-_TREES_DIR = Path(__file__).with_name("trees")
-
-
-def _tree_path(value: Path) -> Path:
-    """``value`` as given if it exists (or looks like a path), else the packaged example by name."""
-    if value.exists() or value.suffix or len(value.parts) > 1:
-        return value
-    packaged = _TREES_DIR / f"{value.name}.json"
-    if packaged.is_file():
-        return packaged
-    raise InputError(f"no tree file {value} and no packaged example called {value.name!r}: "
-                     f"give a path, or one of {', '.join(_example_trees())}")
-
-
 def _read_text(value: str) -> str | bytes:
     """The --text argument, or up to 64 kB of stdin for "-" (cleaned by the pipeline)."""
     if value != "-":
@@ -212,7 +195,8 @@ def _choose_parser(args: argparse.Namespace, config, out: _Printer):
     return _with_deadline(make_parser(args.parser, config=config, **options), args, out)
 
 
-def _show_plan(turn: Turn, out: _Printer) -> None:
+def _show_answer(turn: Turn, out: _Printer) -> None:
+    """What was heard and answered: shown before anything is asked or run."""
     if turn.transcript is not None:
         out.field("heard", f"{turn.transcript.text!r} (confidence {turn.transcript.confidence:.2f})")
     elif turn.input == "text" and turn.text is not None:
@@ -230,12 +214,15 @@ def _show_plan(turn: Turn, out: _Printer) -> None:
             and record["model_plan"] != record["rule_plan"]:
         out.field("rules", ", ".join(record["rule_plan"]) or "(nothing)")
         out.field("model", ", ".join(record["model_plan"]))
+
+
+def _show_plan(turn: Turn, out: _Printer) -> None:
+    """The plan that will run (after any confirmation); a refusal's reason goes to stderr."""
     out.field("commands", ", ".join(turn.plan.names))
-    if turn.plan.refused:
-        out.field("refused", turn.plan.reason)
-    elif turn.needs_confirmation:
-        out.field("unverified", f"the rules could not verify this request "
-                  f"({', '.join(repr(w) for w in record.get('unknown_words') or [])})")
+    if turn.plan.refused and turn.error_kind not in ("input", "parser"):
+        out.note(f"refused: {error_line(turn.plan.reason)}")
+    elif turn.needs_confirmation:  # --dry-run: nobody is asked, nothing runs
+        out.field("unverified", turn.decision.question)
 
 
 def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
@@ -282,9 +269,9 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 
     name = "plan"
     if args.tree is not None:
-        from .treefile import load_tree
+        from .treefile import load_tree, tree_path
 
-        tree = load_tree(_tree_path(args.tree))
+        tree = load_tree(tree_path(args.tree), config=config)
         out.field("tree file", f"{args.tree} ({tree.name}: {tree.description})")
         pipeline = ctx["pipeline"] = Pipeline(parser=None, robot=robot, history=history)
         turn = pipeline.plan_commands(tree.plan(), name=tree.name)
@@ -315,8 +302,11 @@ def _pipeline(args: argparse.Namespace, out: _Printer, ctx: dict) -> Turn:
 
         recorder = PathRecorder(backend, clock=clock)
         recorder.begin()
+    _show_answer(turn, out)
     if real and not args.dry_run:
-        turn = Supervisor(config=config).review(turn)
+        turn = Supervisor(config=config).review(turn)  # every plan, with its budget
+    if not args.dry_run:
+        turn = pipeline.permit(turn)  # a plan the grammar could not verify: asked once, or refused
     _show_plan(turn, out)
     root = pipeline.tree(turn, name=name)
     if not args.quiet and turn.error_kind != "input":
@@ -403,7 +393,9 @@ def main(argv: list[str] | None = None, *, restore_signals: bool | None = None) 
 
 
 def _main(argv: list[str] | None, signals: StopSignals) -> int:
-    args = build_arg_parser().parse_args(argv)
+    arg_parser = build_arg_parser()
+    args = arg_parser.parse_args(argv)
+    accept_flags(arg_parser)  # library hints may name these flags, and no others
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
@@ -447,11 +439,11 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
             record["error"] = error               # e.g. a render that failed after the run
     else:
         # Failed before anything could be planned (config, tree file, microphone): still logged.
-        record = {"input": "tree" if args.tree else "audio" if args.text is None else "text",
-                  "text": args.text[:200] if args.text and args.text != "-" else None,
-                  "transcript": None, "parser": None, "raw": None, "commands": [], "rejected": [],
-                  "reason": None, "status": "PREEMPTED" if code == INTERRUPTED_EXIT_CODE else "REFUSED",
-                  "events": [], "outcomes": [], "error": error, "id": new_record_id()}
+        record = utterance_record(
+            input="tree" if args.tree else "audio" if args.text is None else "text",
+            text=args.text[:200] if args.text and args.text != "-" else None,
+            status="PREEMPTED" if code == INTERRUPTED_EXIT_CODE else "REFUSED", error=error,
+            id=new_record_id())
         if not args.no_history and not logged:
             append_record(record, args.history)
     if signals.received:

@@ -6,8 +6,9 @@ The format is deliberately a flat list of steps, where a step is a command name 
      "steps": ["STAND", {"repeat": 4, "steps": ["MOVE_FORWARD", "TURN_LEFT"]}, "SIT"]}
 
 It expands to a plan of allowed commands and compiles with the same ``build_tree()`` as language
-does, so a tree file can do nothing a spoken command could not (only its length limit differs:
-routines are written by people, not generated).
+does, and it obeys the same limits as a spoken command: the config's ``max_commands`` and motion
+budget (``max_travel_m``, ``max_rotation_rad``), so a tree file can do nothing a spoken command
+could not. (:data:`MAX_TREE_COMMANDS` only bounds the expansion of a hostile file.)
 """
 
 from __future__ import annotations
@@ -19,11 +20,12 @@ from typing import Annotated, Literal, Union
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from .commands import Command, CommandConfig, load_config
-from .errors import TreeFileError
+from .errors import InputError, TreeFileError
 from .jsonfile import load_model
 from .sanitize import Plan
 
-__all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "MAX_TREE_COMMANDS", "TREE_FORMAT"]
+__all__ = ["TreeFile", "Repeat", "load_tree", "save_tree", "tree_path", "example_trees",
+           "MAX_TREE_COMMANDS", "TREE_FORMAT"]
 
 TREE_FORMAT = "pupper_bt.tree/1"
 MAX_TREE_COMMANDS = 64
@@ -94,15 +96,39 @@ def _first_disallowed(steps: list, config: CommandConfig, where: str) -> str | N
 def load_tree(path: str | Path, *, config: CommandConfig | None = None) -> TreeFile:
     """Read and validate a tree file; TreeFileError names the file and the offending field.
 
-    Every step must be a command ``config`` (the packaged one when None) enables.
+    Every step must be a command ``config`` (the packaged one when None) enables, and the plan it
+    expands to must keep the config's limits (max_commands, the motion budget), as text does.
     """
     tree = load_model(Path(path), TreeFile, error=TreeFileError, what="tree file",
                       hint="see trees/ for examples")
-    problem = _first_disallowed(tree.steps, config if config is not None else load_config(), "steps")
+    config = config if config is not None else load_config()
+    problem = _first_disallowed(tree.steps, config, "steps")
     if problem:
         raise TreeFileError(f"tree file {path}: {problem}")
-    tree.commands()  # expansion limits are part of validity
+    problem = config.plan_problem(tree.commands())  # expansion limits are part of validity
+    if problem:
+        raise TreeFileError(f"tree file {path}: {problem}: lower its repeat counts, or raise the "
+                            "limit in the commands config")
     return tree
+
+
+_TREES_DIR = Path(__file__).with_name("trees")
+
+
+def example_trees() -> list[str]:
+    """The names of the tree files packaged with pupper_bt (``--tree greeting``)."""
+    return sorted(p.stem for p in _TREES_DIR.glob("*.json"))
+
+
+def tree_path(value: Path) -> Path:
+    """``value`` as given if it exists (or looks like a path), else the packaged example by name."""
+    if value.exists() or value.suffix or len(value.parts) > 1:
+        return value
+    packaged = _TREES_DIR / f"{value.name}.json"
+    if packaged.is_file():
+        return packaged
+    raise InputError(f"no tree file {value} and no packaged example called {value.name!r}: "
+                     f"give a path, or one of {', '.join(example_trees())}")
 
 
 def save_tree(tree: TreeFile, path: str | Path) -> Path:

@@ -48,10 +48,11 @@ def test_the_files_the_lab_readme_names_exist():
     for name in re.findall(r"`((?:run_|real_|ros2_|command_|karel_|mock_)\w+\.py|requirements\.txt)`", LAB_README):
         assert (ROOT / "llm_lab" / name).is_file(), name
     requirements = (ROOT / "llm_lab" / "requirements.txt").read_text()
-    for package in ("requests", "sounddevice", "scipy", "faster-whisper", "-e .."):
+    for package in ("requests", "sounddevice", "scipy", "faster-whisper", "-e ..[voice]"):
         assert package in requirements.splitlines()
 
 
 def test_the_lab_copies_are_the_packaged_files():
-    for name in ("commands_config.json", "llm_prompt.txt"):
-        assert (ROOT / "llm_lab" / name).read_bytes() == (ROOT / "pupper_bt" / name).read_bytes(), name
+    for lab, packaged in (("commands_config.json", "commands_config.json"),
+                          ("llm_prompt.template.txt", "llm_prompt.txt")):
+        assert (ROOT / "llm_lab" / lab).read_bytes() == (ROOT / "pupper_bt" / packaged).read_bytes(), lab
