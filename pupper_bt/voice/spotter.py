@@ -9,7 +9,8 @@ hundred milliseconds. The price is that a short-context Whisper tends to repeat 
 than a full decode, which is why commands still get the full decode (speech.Transcriber).
 
 The decode is prompted with the stop words, greedy (beam 1) and capped at a few tokens. A window
-counts as a stop when one of its words is a stop word (:data:`STOP_WORDS`). A false stop costs a
+counts as a stop when one of its words is a stop word (:func:`stop_word_in`; the phrases come from
+the commands config, :func:`stop_phrases`). A false stop costs a
 stop, never a motion, so the match is deliberately generous: any word, anywhere in the window.
 """
 
@@ -23,22 +24,30 @@ from typing import Any, Iterable
 import numpy as np
 
 from ..clock import Clock, MonotonicClock
+from ..commands import Command, CommandConfig, load_config
 
-__all__ = ["StopWordSpotter", "Spot", "STOP_WORDS", "stop_word_in", "words_of"]
+__all__ = ["StopWordSpotter", "Spot", "stop_phrases", "stop_word_in", "words_of", "whisper_prompt"]
 
 log = logging.getLogger("pupper_bt")
 
-#: Words that stop the robot whenever they are heard. "hold" is how Whisper hears many a "halt"
-#: (and what people say: "hold it", "hold on"). "Pupper stop" is "stop".
-STOP_WORDS: tuple[str, ...] = ("stop", "halt", "freeze", "wait", "hold")
-_STOP_FORMS = {w: w for w in STOP_WORDS} | {"stops": "stop", "stopped": "stop", "stopping": "stop",
-                                             "halts": "halt", "halted": "halt", "freezes": "freeze",
-                                             "waits": "wait"}
-#: The decoding prompt: the words the spotter listens for, then the robot addressed with a command.
+#: What the decoding prompt ends on, after the stop phrases: the robot addressed with a command.
 #: Measured on espeak-ng: with "Pupper stop." in it, or with the stop words last, the pause after
 #: the wake word in "Pupper, turn left" decoded as "Pupper stop" / "Stop it." and ate the command;
-#: ending on "Pupper, sit down." it decodes as "Bop it" and every stop word was still heard (25/25).
-PROMPT = "Stop. Halt. Freeze. Wait. Pupper, sit down."
+#: ending on "Pupper, sit down." it decodes as "Bop it" and every stop word was still heard.
+PROMPT_TAIL = "Pupper, sit down."
+
+
+def stop_phrases(config: CommandConfig | None = None) -> tuple[str, ...]:
+    """What stops the robot whenever it is heard: the STOP command's name and its ``phrases`` in
+    the commands config ("stop", "halt", "freeze", "wait", "hold still", "hold on"), lower case."""
+    config = config if config is not None else load_config()
+    said = [Command.STOP.value.lower(), *(p.lower() for p in config.spec(Command.STOP).phrases)]
+    return tuple(dict.fromkeys(" ".join(words_of(p)) for p in said if words_of(p)))
+
+
+def whisper_prompt(phrases: Iterable[str]) -> str:
+    """The short decode's prompt: the stop phrases as sentences, then :data:`PROMPT_TAIL`."""
+    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in phrases) + " " + PROMPT_TAIL
 
 
 def words_of(text: str) -> list[str]:
@@ -55,19 +64,30 @@ def _within_one_edit(a: str, b: str) -> bool:
     return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
 
 
-def stop_word_in(text: str, *, stop_words: Iterable[str] = STOP_WORDS, fuzzy: bool = True) -> str | None:
-    """The first stop word in ``text`` (its base form), or None.
+def _inflected(word: str, base: str) -> bool:
+    """"stops", "stopped", "stopping", "freezes", "halted" are their base word."""
+    if not word.startswith(base[:-1]) or len(word) <= len(base):
+        return False
+    stems = {base, base + base[-1]} | ({base[:-1]} if base.endswith("e") else set())
+    return any(word == stem + end for stem in stems for end in ("s", "es", "ed", "d", "ing"))
 
-    ``fuzzy``: a word one letter away from a stop word counts too ("Palt", "top" in "But there's
-    top" for "Pupper stop"): how the short decode mishears them, measured on espeak-ng voices. It
-    can only add stops, and a false stop is never worse than a stop.
+
+def stop_word_in(text: str, *, phrases: Iterable[str] | None = None, fuzzy: bool = True) -> str | None:
+    """The first stop word in ``text``, as the first word of its phrase ("hold" for "hold on"), or None.
+
+    ``phrases`` default to :func:`stop_phrases` of the default config. Each phrase counts by its
+    first word alone, inflected or not: a short decode hears many a "halt" as "Hold.", and people
+    say "hold it". ``fuzzy``: a word one letter away from a stop word of 4+ letters counts too
+    ("Palt", "top" in "But there's top" for "Pupper stop"): how the short decode mishears them,
+    measured on espeak-ng voices. It can only add stops, and a false stop is never worse than a stop.
     """
-    allowed = set(stop_words)
+    firsts = tuple(dict.fromkeys(words_of(p)[0] for p in (phrases if phrases is not None else stop_phrases())
+                                 if words_of(p)))
     for word in words_of(text):
-        base = _STOP_FORMS.get(word)
+        base = next((w for w in firsts if word == w or _inflected(word, w)), None)
         if base is None and fuzzy and len(word) >= 3:
-            base = next((w for w in allowed if len(w) >= 4 and _within_one_edit(word, w)), None)
-        if base is not None and base in allowed:
+            base = next((w for w in firsts if len(w) >= 4 and _within_one_edit(word, w)), None)
+        if base is not None:
             return base
     return None
 
@@ -96,12 +116,14 @@ class StopWordSpotter:
     and shared, so the listener loads one model). Not thread-safe: the listener's thread calls it.
     """
 
+    name = "whisper"
+
     def __init__(self, *, transcriber: Any, clock: Clock | None = None,
-                 stop_words: Iterable[str] = STOP_WORDS, max_no_speech_prob: float = 0.6,
+                 phrases: Iterable[str] | None = None, max_no_speech_prob: float = 0.6,
                  max_new_tokens: int = 8, min_window_s: float = 2.0) -> None:
         self.transcriber = transcriber
         self.clock = clock if clock is not None else MonotonicClock()
-        self.stop_words = tuple(stop_words)
+        self.phrases = tuple(phrases) if phrases is not None else stop_phrases()
         self.max_no_speech_prob = max_no_speech_prob
         self.max_new_tokens = max_new_tokens
         self.min_window_s = min_window_s
@@ -115,7 +137,7 @@ class StopWordSpotter:
             tokenizer = Tokenizer(model.hf_tokenizer, model.model.is_multilingual, task="transcribe",
                                   language="en")
             self._tokenizer = tokenizer
-            self._prompt_ids = ([tokenizer.sot_prev] + tokenizer.encode(" " + PROMPT)
+            self._prompt_ids = ([tokenizer.sot_prev] + tokenizer.encode(" " + whisper_prompt(self.phrases))
                                 + list(tokenizer.sot_sequence) + [tokenizer.no_timestamps])
         return self
 
@@ -154,7 +176,7 @@ class StopWordSpotter:
         ids = [i for i in result.sequences_ids[0] if i < self._tokenizer.eot]
         text = self._tokenizer.decode(ids).strip()
         no_speech = float(getattr(result, "no_speech_prob", 0.0))
-        word = stop_word_in(text, stop_words=self.stop_words) if no_speech <= self.max_no_speech_prob else None
+        word = stop_word_in(text, phrases=self.phrases) if no_speech <= self.max_no_speech_prob else None
         spot = Spot(text=text, stop_word=word, no_speech_prob=no_speech,
                     decode_s=self.clock.now() - started, window_s=len(samples) / rate)
         log.debug("spotter heard %r (no-speech %.2f) in %.0f ms%s", text, no_speech, spot.decode_s * 1000,

@@ -71,6 +71,23 @@ def test_stop_words_are_whole_words_anywhere(text, word):
     assert stop_word_in(text) == word
 
 
+def test_the_stop_words_are_the_stop_commands_phrases_in_the_config(tmp_path):
+    import json
+
+    from pupper_bt.commands import DEFAULT_CONFIG_PATH, load_config
+    from pupper_bt.voice.spotter import stop_phrases
+
+    assert stop_phrases() == ("stop", *load_config().spec("STOP").phrases)   # not a list of its own
+    data = json.loads(DEFAULT_CONFIG_PATH.read_text())
+    data["commands"]["STOP"]["phrases"] = ["whoa there", "enough"]
+    path = tmp_path / "commands_config.json"
+    path.write_text(json.dumps(data))
+    phrases = stop_phrases(load_config(path))
+    assert phrases == ("stop", "whoa there", "enough")
+    assert stop_word_in("Whoa!", phrases=phrases) == "whoa" and stop_word_in("Enough.", phrases=phrases) == "enough"
+    assert stop_word_in("Wait.", phrases=phrases) is None   # no longer one of them
+
+
 def test_first_sentence_drops_the_short_decodes_repetitions():
     spot = Spot(text="Stop. Stop. Stop. Stop", stop_word="stop", no_speech_prob=0.1, decode_s=0.05, window_s=1.0)
     assert spot.first_sentence == "Stop."
