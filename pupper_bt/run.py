@@ -388,7 +388,7 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
-    if args.listen or args.audio_stream or args.push_to_talk or args.wake_word:
+    if args.listen or args.audio_stream or args.push_to_talk or args.wake_word or args.max_command_age is not None:
         return _listen(args, out)
     ctx: dict[str, Any] = {"pipeline": None, "robot": None}
     error: str | None = None

@@ -32,6 +32,9 @@ def add_arguments(parser: argparse.ArgumentParser, group: Any) -> None:
                        help="with --listen: press Enter to start and again to end each command")
     group.add_argument("--wake-word", metavar="WORD",
                        help='with --listen: act only on speech that starts with WORD (e.g. pupper); stop words interrupt a running plan without it')
+    group.add_argument("--max-command-age", metavar="S", type=float, default=None,
+                       help="with --listen: drop a spoken command whose plan is not ready S seconds after "
+                            "it was said (default 4; a slow model's late answer never moves the robot)")
     if "--allow-unverified" not in parser._option_string_actions:
         group.add_argument("--allow-unverified", action="store_true",
                            help="run model plans that could not be verified (listen mode refuses them)")
@@ -40,11 +43,15 @@ def add_arguments(parser: argparse.ArgumentParser, group: Any) -> None:
 def _check(args: argparse.Namespace) -> None:
     if not args.listen:
         used = [flag for flag, value in (("--audio-stream", args.audio_stream), ("--push-to-talk", args.push_to_talk),
-                                         ("--wake-word", args.wake_word)) if value]
+                                         ("--wake-word", args.wake_word),
+                                         ("--max-command-age", args.max_command_age is not None)) if value]
         if used:
             raise InputError(f"{used[0]} works only with --listen: add --listen")
     if args.wake_word is not None and not any(ch.isalpha() for ch in args.wake_word):
         raise InputError(f"--wake-word needs a word, not {args.wake_word!r}: e.g. --wake-word pupper")
+    age = args.max_command_age
+    if age is not None and not (0.5 <= age <= 120):  # NaN fails this too
+        raise InputError(f"--max-command-age must be 0.5 to 120 seconds, not {age:g}: e.g. --max-command-age 4")
     if args.dry_run:
         raise InputError("--dry-run does not combine with --listen: try a command with --text --dry-run")
 
@@ -75,6 +82,7 @@ def listen(
     robot = KarelPupper(backend=backend, clock=clock, config=config)
     try:
         allow = bool(getattr(args, "allow_unverified", False))
+        age = {} if args.max_command_age is None else {"max_command_age_s": args.max_command_age}
         prefix = f"{args.wake_word.strip().capitalize()}," if args.wake_word else ""
         transcriber = Transcriber(model=args.whisper_model, config=config, prompt_prefix=prefix)
         pipeline = Pipeline(parser=choose_parser(config), robot=robot, transcriber=transcriber,
@@ -88,7 +96,7 @@ def listen(
             source = MicrophoneSource(clock=clock)
         listener = Listener(source=source, pipeline=pipeline, on_status=status, on_record=on_record,
                             options=ListenOptions(wake_word=args.wake_word, push_to_talk=args.push_to_talk,
-                                                  allow_unverified=allow))
+                                                  allow_unverified=allow, **age))
         status("loading the speech model ...")
         if args.push_to_talk:
             _start_enter_reader(listener, read_line or input)

@@ -5,76 +5,66 @@
 
 Everything on this thread is audio work; the plan runs in :class:`~.runner.PlanRunner`'s thread.
 
-What happens to an utterance (each one gets exactly one record in the utterance log):
+Each utterance gets exactly one record in the utterance log:
 
-- a stop word anywhere in it while a plan runs or is about to (heard by the spotter about 0.1 s
-  after the word ends, with no parser and no language model): the plan is pre-empted (or never
-  starts); the plan's record says PREEMPTED with ``voice.preempted_by``; the stop utterance's own
-  record has status STOPPED. This works with or without the wake word. When nothing runs there is
-  nothing to pre-empt: "stop" takes the command path and becomes a STOP plan;
-- other speech while a plan runs is **dropped** (status IGNORED, shown on the status line): it is
-  never merged into the running plan, and never queued to surprise the person later;
+- a stop word in it while a plan runs or is being decided (the spotter hears it about 0.1 s after
+  the word ends; no parser, no language model): the plan is pre-empted (PREEMPTED, with
+  ``voice.preempted_by``) or never starts, the robot is told to stop, and the stop's own record is
+  STOPPED. With or without the wake word. When nothing runs or is pending, "stop" is a command;
+- other speech while a plan runs is IGNORED, while the last command is still being decided BUSY:
+  never merged, never queued to surprise the person later;
 - with a wake word, speech that does not start with it is IGNORED;
-- otherwise it is transcribed in full and goes through the same guard, parser and
-  ``sanitize_commands()`` as typed text. A plan that needs confirmation (an unverified model plan
-  that moves the robot) is refused unless ``allow_unverified``: nobody is asked in listen mode.
+- otherwise it is transcribed and planned on the decoder's thread, by the same guard, parser and
+  ``sanitize_commands()`` as typed text (a model may take seconds; stop words stay live). An
+  unverified model plan that moves the robot is refused unless ``allow_unverified``;
+- a command whose plan is not ready within ``max_command_age_s`` of the end of its utterance is
+  STALE and dropped, and the request still running is abandoned, so the next command is heard at once.
 """
 
 from __future__ import annotations
 
-import difflib
 import logging
-import re
-import threading
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
 
-from ..errors import TranscriptionError
+from ..errors import BackendError, TranscriptionError
 from ..history import append_record
-from ..sanitize import Plan
 from .decoder import Decoder
 from .endpoint import Endpointer, SpotRequest, Utterance
 from .runner import PlanRunner
 from .source import AudioSource
-from .spotter import Spot, StopWordSpotter, words_of
+from .spotter import Spot, StopWordSpotter, stop_phrases
+from .talk import PushToTalk
 from .vad import StreamingVad
+from .heard import Planned, Skip, plan_transcript, strip_wake_word
 
-__all__ = ["Listener", "ListenOptions", "strip_wake_word"]
+__all__ = ["Listener", "ListenOptions", "strip_wake_word", "MAX_COMMAND_AGE_S"]
 
 log = logging.getLogger("pupper_bt")
+
+#: The oldest a spoken command may be when its plan is ready (end of the utterance -> plan ready).
+#: bench/bench_listen.py: about 0.8 s at idle on 2 cores; the issue's load 5-7 runs started motion
+#: 1.4-3.1 s after speech. 4 s keeps those, and refuses the late answer of a slow language model
+#: (``--llm-timeout`` is 30 s). On a slower machine raise it with ``--max-command-age``.
+MAX_COMMAND_AGE_S = 4.0
 
 
 @dataclass(frozen=True)
 class ListenOptions:
     """``wake_word``: utterances must start with it (stop words excepted); ``push_to_talk``: an
     utterance is what is said between two presses of Enter (``toggle()``); ``allow_unverified``:
-    run plans that need confirmation instead of refusing them."""
+    run plans that need confirmation instead of refusing them; ``max_command_age_s``: see
+    :data:`MAX_COMMAND_AGE_S`; ``busy_note_after_s``: after this long deciding a command the status
+    line says so (the person knows they were heard, and that "stop" still works)."""
 
     wake_word: str | None = None
     push_to_talk: bool = False
     allow_unverified: bool = False
     wake_similarity: float = 0.8
-
-
-def strip_wake_word(text: str, wake_word: str, *, similarity: float = 0.8) -> str | None:
-    """``text`` after its leading wake word ("Pupper, turn left" -> "turn left"), or None if it
-    does not start with it. A near miss of the recogniser ("Popper") counts (``similarity``, 0..1):
-    what follows must still be a complete command, so this can only ever make speech *ignored*."""
-    wake = words_of(wake_word)
-    said = words_of(text)
-    if not wake or len(said) < len(wake):
-        return None
-    head = " ".join(said[: len(wake)])
-    if head != " ".join(wake) and difflib.SequenceMatcher(None, head, " ".join(wake)).ratio() < similarity:
-        return None
-    # Drop the same number of words from the original text, keeping its punctuation for the parser.
-    rest = text
-    for _ in wake:
-        match = re.search(r"[A-Za-z]+(?:'[A-Za-z]+)?", rest)
-        rest = rest[match.end():] if match else ""
-    return rest.lstrip(" ,.!?;:-")
+    max_command_age_s: float = MAX_COMMAND_AGE_S
+    busy_note_after_s: float = 1.0
 
 
 @dataclass
@@ -115,25 +105,21 @@ class Listener:
         self.options = options
         self.clock = pipeline.robot.clock
         self.spotter = spotter if spotter is not None else StopWordSpotter(
-            transcriber=pipeline.transcriber, clock=self.clock)
+            transcriber=pipeline.transcriber, clock=self.clock, phrases=stop_phrases(pipeline.robot.config))
         self.vad = vad if vad is not None else StreamingVad()
         self.endpointer = endpointer if endpointer is not None else Endpointer()
         self.runner = PlanRunner(pipeline=pipeline)
-        self._on_status = on_status
-        self._on_record = on_record
+        self._on_status, self._on_record = on_status, on_record
         self.records: list[dict] = []
         self._segment: _Segment | None = None
         self._last_status = ""
         self._last_progress: tuple | None = None
-        self._ptt_lock = threading.Lock()
-        self._ptt_pressed = 0
-        self._ptt_talking = False
-        self._ptt_audio: list[np.ndarray] = []
-        self._ptt_start = 0
+        self._talk = PushToTalk(sample_rate_hz=source.sample_rate_hz)
         self._plan_info: dict | None = None
-        self.decoder = Decoder(pipeline=pipeline)
-        self._decoded: dict = {}              # (start, voiced_end) -> (turn, decode_s)
-        self._pending: tuple | None = None    # (key, utterance, timing): waiting for its decode
+        self.decoder = Decoder(pipeline=pipeline, planner=self._plan)
+        self._transcripts: dict = {}          # (start, voiced_end) -> (transcript, transcribe_s): early decodes
+        self._pending: tuple | None = None    # (key, utterance, timing): waiting for its plan
+        self._noted: Any = None               # the pending key the status line called busy
 
     # -- the loop ------------------------------------------------------------------------------
     def load(self) -> "Listener":
@@ -165,11 +151,10 @@ class Listener:
             while self._pending is not None or not self.decoder.idle:  # the last decode
                 self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
                 self._after_chunk()
-            while self.runner.running:  # the stream ended: let the plan finish, still stoppable
+            while self.runner.running or self.runner.result is not None:  # let the plan finish, stoppable
                 self.runner.keep_stopping()
                 self.clock.sleep(self.source.chunk_frames / self.source.sample_rate_hz)
                 self._after_chunk()
-            self._after_chunk()
         except BaseException:
             if self.runner.running:
                 self.runner.request_stop()
@@ -185,8 +170,7 @@ class Listener:
 
     def toggle(self) -> None:
         """Push-to-talk: Enter pressed (safe from another thread)."""
-        with self._ptt_lock:
-            self._ptt_pressed += 1
+        self._talk.press()
 
     # -- per chunk -----------------------------------------------------------------------------
     def _on_chunk(self, chunk: np.ndarray) -> None:
@@ -210,37 +194,49 @@ class Listener:
     def _after_chunk(self) -> None:
         progress = self.runner.progress()
         if progress is not None and progress != self._last_progress:
-            command, number, total = progress
-            self._status(f"running {command} {number}/{total}")
+            self._status("running {} {}/{}".format(*progress))
         self._last_progress = progress
         if self.runner.result is not None:
             result, self.runner.result = self.runner.result, None
             self._finished(result)
-        for key, turn, decode_s in self.decoder.poll():
-            self._decoded = {key: (turn, decode_s)}  # only the latest decode can still be wanted
-        if self._pending is not None and self._pending[0] in self._decoded:
-            key, utterance, timing = self._pending
+        self._collect()
+        if self._pending is None:
+            return
+        key, utterance, timing = self._pending
+        age_s = self.clock.now() - self.source.time_of(utterance.end)
+        if age_s > self.options.max_command_age_s:
             self._pending = None
-            turn, decode_s = self._decoded.pop(key)
-            timing["transcribe_s"] = round(decode_s, 3)
-            if isinstance(turn, BaseException):
-                raise turn
-            self._act(turn, utterance, timing)
+            self.decoder.abandon()  # a model still thinking about it must not hold up the next command
+            self._stale(utterance, timing, age_s, None)
+        elif age_s >= self.options.busy_note_after_s and self._noted != key:
+            self._noted = key
+            self._status(f'busy: deciding the last command ({age_s:.1f} s); say "stop" to cancel it')
+
+    def _collect(self) -> None:
+        """Take the decoder's finished work: keep early transcripts, act on the pending command."""
+        for kind, key, value, transcribe_s, ready_at in self.decoder.poll():
+            pending = self._pending
+            if pending is None or key != pending[0]:
+                if kind == "transcript":
+                    self._transcripts = {key: (value, transcribe_s)}  # only the latest can be wanted
+                continue
+            timing = pending[2]
+            if transcribe_s:
+                timing["transcribe_s"] = round(transcribe_s, 3)
+            if kind == "transcript":  # it became final while being transcribed: plan it now
+                self.decoder.submit_plan(key, value)
+                continue
+            self._pending = None
+            if isinstance(value, BaseException):
+                raise value
+            self._act(value, pending[1], timing, ready_at)
 
     def _push_to_talk(self, chunk: np.ndarray, position: int) -> None:
-        with self._ptt_lock:
-            presses, self._ptt_pressed = self._ptt_pressed, 0
-        for _ in range(presses):
-            if not self._ptt_talking:
-                self._ptt_talking, self._ptt_audio, self._ptt_start = True, [], position
-                self._status("talking (press Enter when done)")
+        for event in self._talk.feed(chunk, position):
+            if isinstance(event, Utterance):
+                self._command(event, _Segment(event.start))
             else:
-                self._ptt_talking = False
-                samples = np.concatenate(self._ptt_audio) if self._ptt_audio else np.zeros(0, np.float32)
-                end = self._ptt_start + len(samples)
-                self._command(Utterance(samples, self._ptt_start, end, len(samples) / 16000.0), _Segment(self._ptt_start))
-        if self._ptt_talking:
-            self._ptt_audio.append(chunk)
+                self._status("talking (press Enter when done)")
 
     # -- stop words ----------------------------------------------------------------------------
     def _spot(self, request: SpotRequest, *, full_window: bool = False) -> None:
@@ -265,9 +261,10 @@ class Listener:
             return
         segment.stop, segment.stop_end = spot, request.end
         heard_at = self.clock.now()
-        if self._pending is not None:  # a command still being decoded never starts after a stop
+        if self._pending is not None:  # a command still being decided never starts after a stop
             _, pending, timing = self._pending
             self._pending = None
+            self.decoder.abandon()  # and the model still answering it does not delay the next one
             self._record(text="", commands=[], status="IGNORED", voice=timing,
                          reason=f"cancelled: the stop word {spot.stop_word!r} came before it could start")
         info = self._plan_info if self._plan_info is not None else {}
@@ -276,30 +273,37 @@ class Listener:
         info["preempted_by"] = "voice"
         info["stop_word"] = spot.stop_word
         info["stop_heard"] = spot.first_sentence
-        info["stop_spotted_after_s"] = round(heard_at - self._speech_end_time(request), 3)
+        # The request comes pause_s after the speech ended.
+        end_s = self.source.time_of(max(request.start, self.endpointer.last_voiced_end))
+        info["stop_spotted_after_s"] = round(heard_at - end_s, 3)
         if self.runner.running:
             self.runner.request_stop()
             segment.stopped_plan = True
+        else:
+            self._stop_robot()  # nothing moves yet; a stop is always safe, and says it was heard
         self._status(f'stop: heard "{spot.first_sentence}", stopping the robot')
         segment.extras["stop_spotted_at_s"] = round(heard_at - self.source.time_of(0), 3)
 
     def _decode_early(self, request: SpotRequest) -> None:
         """At a pause, when idle, start transcribing the utterance so far: if the person has in
         fact finished (no more speech within end_silence_s), the transcript is ready about when the
-        utterance ends, which saves most of the endpointing wait. If they go on, it is thrown away."""
+        utterance ends, which saves most of the endpointing wait. If they go on, it is replaced. It
+        is only transcribed: a model is asked once the utterance is over, not about half of it."""
         if self._busy or self.options.push_to_talk or request.voiced_end <= request.utterance_start:
             return
         samples = request.utterance[: request.voiced_end - request.utterance_start + int(0.15 * 16000)]
         self.decoder.submit((request.utterance_start, request.voiced_end), samples, request.utterance_start)
 
+    def _stop_robot(self) -> None:
+        try:
+            self.pipeline.robot.backend.stop()
+        except BackendError as exc:  # nothing was moving; the next plan starts from a stop anyway
+            log.warning("stop word heard, but the robot's stop failed: %s", exc)
+
     @property
     def _busy(self) -> bool:
         """A plan runs, or a command is being decoded to run: new speech is dropped."""
         return self.runner.running or self._pending is not None
-
-    def _speech_end_time(self, request: SpotRequest) -> float:
-        # The request comes after pause_s of silence; the speech ended that much earlier.
-        return self.source.time_of(max(request.start, self.endpointer.last_voiced_end))
 
     # -- whole utterances ----------------------------------------------------------------------
     def _utterance(self, utterance: Utterance) -> None:
@@ -325,63 +329,63 @@ class Listener:
             if segment.stop is not None:
                 self._segment = segment
                 return self._utterance(utterance)
-            heard = segment.spot.first_sentence if segment.spot is not None else ""
-            self._record(text=heard, commands=[], status="IGNORED",
-                         reason='spoken while a plan was running: say "stop" first, then the new command',
-                         voice=timing)
-            self._status(f'ignored "{heard}" (busy: say "stop" first)')
-            return
+            return self._drop_busy(segment.spot.first_sentence if segment.spot is not None else "", timing)
         self._command(utterance, segment, timing)
+
+    def _drop_busy(self, heard: str, timing: dict) -> None:
+        """Speech while a plan runs (IGNORED) or while the last command is being decided (BUSY)."""
+        if self._pending is None:
+            self._record(text=heard, commands=[], status="IGNORED", voice=timing,
+                         reason='spoken while a plan was running: say "stop" first, then the new command')
+            return self._status(f'ignored "{heard}" (busy: say "stop" first)')
+        age_s = self.clock.now() - self.source.time_of(self._pending[1].end)
+        self._record(text=heard, commands=[], status="BUSY", voice=timing, reason=(
+            f'spoken while the last command was still being decided ({age_s:.1f} s): say it again once that '
+            'one has run, or say "stop"'))
+        self._status(f'busy: still deciding the last command; say {repr(heard) if heard else "this one"} again in a moment')
 
     def _command(self, utterance: Utterance, segment: _Segment, timing: dict | None = None) -> None:
         timing = timing if timing is not None else self._timing(utterance)
-        if self._busy:
-            self._record(text="", commands=[], status="IGNORED", voice=timing,
-                         reason='spoken while a plan was running: say "stop" first, then the new command')
-            self._status('ignored (busy: say "stop" first)')
-            return
+        if self._busy:  # push-to-talk comes here directly
+            return self._drop_busy("", timing)
         key = (utterance.start, utterance.end)
-        if key in self._decoded:
-            timing["decoded_early"] = True  # at the pause, and nothing was said since
-        elif self.decoder.submitted(key):
-            timing["decoded_early"] = True  # the pause's decode is still running: wait for it
+        if self.decoder.finalize(key):
+            timing["decoded_early"] = True  # the pause's decode is running: it goes on to plan
         else:
-            self.decoder.submit(key, utterance.samples, utterance.start)
+            self._collect()  # its transcript may have just come back
+            early = self._transcripts.pop(key, None)
+            if early is not None:
+                timing["decoded_early"] = True  # at the pause, and nothing was said since
+                timing["transcribe_s"] = round(early[1], 3)
+                self.decoder.submit_plan(key, early[0])
+            else:
+                self.decoder.submit(key, utterance.samples, utterance.start, final=True)
+        self._transcripts = {}
         self._pending = (key, utterance, timing)
         self._after_chunk()
 
-    def _act(self, turn: Any, utterance: Utterance, timing: dict) -> None:
-        """A command's transcript is ready: wake word, confirmation, then run it."""
-        started = self.clock.now()
-        transcript = turn.transcript
-        heard = transcript.text if transcript is not None else (turn.text or "")
-        if transcript is None or not transcript.understood:
-            # The robot is still (nothing runs between plans): a mumble or a noise is ignored, not a STOP.
-            why = getattr(transcript, "problem", None) or turn.error or "no speech"
-            self._record(text=heard, commands=[], status="IGNORED", voice=timing, transcript=transcript,
-                         reason=f"didn't catch that ({why})")
-            self._status(f"didn't catch that ({why}); listening")
+    def _plan(self, transcript: Any) -> Skip | Planned:
+        """On the decoder's thread: the parser may be a model taking seconds; stop words stay live."""
+        return plan_transcript(transcript, pipeline=self.pipeline, wake_word=self.options.wake_word,
+                               similarity=self.options.wake_similarity,
+                               allow_unverified=self.options.allow_unverified)
+
+    def _act(self, result: Skip | Planned, utterance: Utterance, timing: dict, ready_at: float) -> None:
+        """A command's plan is ready: too old, refused, or run."""
+        if isinstance(result, Skip):
+            self._record(text=result.text, commands=[], status="IGNORED", voice=timing,
+                         transcript=result.transcript, reason=result.reason)
+            self._status(result.line)
             return
-        if self.options.wake_word:
-            rest = strip_wake_word(transcript.text, self.options.wake_word,
-                                   similarity=self.options.wake_similarity)
-            if rest is None:
-                self._record(text=heard, commands=[], status="IGNORED", voice=timing, transcript=transcript,
-                             reason=f"does not start with the wake word {self.options.wake_word!r}")
-                self._status(f'ignored "{heard}" (no wake word "{self.options.wake_word}")')
-                return
-            if not words_of(rest):
-                self._record(text=heard, commands=[], status="IGNORED", voice=timing, transcript=transcript,
-                             reason="only the wake word: say the command after it")
-                self._status(f'heard "{heard}": say the command after "{self.options.wake_word}"')
-                return
-            turn = self.pipeline.plan_text(rest, input="audio", transcript=transcript)
-        timing["plan_s"] = round(self.clock.now() - started, 3)
-        if getattr(turn, "needs_confirmation", False) and not self.options.allow_unverified:
-            turn = replace(turn, plan=Plan.stop(
-                "an unverified model plan would move the robot and nobody can confirm it in listen "
-                "mode: rephrase it, or pass --allow-unverified"))
-            self._status("refused: unverified plan (pass --allow-unverified to run such plans)")
+        turn = result.turn
+        timing["plan_s"] = round(result.plan_s, 3)
+        age_s = ready_at - self.source.time_of(utterance.end)
+        timing["ready_after_s"] = round(age_s, 3)
+        if age_s > self.options.max_command_age_s:
+            return self._stale(utterance, timing, age_s, turn)
+        heard = turn.transcript.text if turn.transcript is not None else (turn.text or "")
+        if result.note:
+            self._status(result.note)
         self._status(f'heard "{heard}" -> {", ".join(turn.plan.names)}'
                      + (f" (refused: {turn.plan.reason})" if turn.plan.refused else ""))
         info = {**timing}
@@ -391,23 +395,28 @@ class Listener:
         info["started_after_s"] = round(self.clock.now() - self.source.time_of(utterance.end), 3)
         self.runner.start(turn, root)
 
+    def _stale(self, utterance: Utterance, timing: dict, age_s: float, turn: Any) -> None:
+        """Drop a command too old to act on, with a record and a status line saying so."""
+        limit, t = self.options.max_command_age_s, None if turn is None else turn.transcript
+        heard = t.text if t is not None else (turn.text or "") if turn is not None else ""
+        if turn is not None:
+            timing["stale_plan"] = turn.plan.names
+        self._record(text=heard, commands=[], status="STALE", voice=timing, transcript=t, reason=(
+            f"stale: its plan was not ready {age_s:.1f} s after it was said (--max-command-age {limit:g} s): say it again"))
+        self._status(f"dropped {repr(heard) if heard else 'the last command'}: not decided within {limit:g} s; say it again")
+
     def _finished(self, turn: Any) -> None:
         self._keep(turn.record())
         self._plan_info = None
-        if turn.status == "PREEMPTED":
-            self._status("stopped by voice; listening")
-        elif turn.status == "SUCCESS":
-            self._status("done; listening")
-        else:
-            self._status(f"{(turn.status or 'ended').lower()}; listening")
+        said = {"PREEMPTED": "stopped by voice", "SUCCESS": "done"}.get(turn.status, (turn.status or "ended").lower())
+        self._status(f"{said}; listening")
 
     # -- records -------------------------------------------------------------------------------
     def _timing(self, utterance: Utterance) -> dict:
-        origin = self.source.time_of(0)
-        end_time = self.source.time_of(utterance.end)
+        now = self.clock.now()
         return {"speech_start_s": round(utterance.start / 16000, 3), "speech_end_s": round(utterance.end / 16000, 3),
-                "endpointed_after_s": round(self.clock.now() - end_time, 3),
-                "heard_at_s": round(self.clock.now() - origin, 3), "cut": utterance.cut}
+                "endpointed_after_s": round(now - self.source.time_of(utterance.end), 3),
+                "heard_at_s": round(now - self.source.time_of(0), 3), "cut": utterance.cut}
 
     def _record(self, *, text: str, commands: list[str], status: str, reason: str,
                 voice: dict, transcript: Any = None) -> None:

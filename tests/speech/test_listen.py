@@ -158,7 +158,9 @@ def test_ctrl_c_while_a_plan_runs_stops_the_robot_and_keeps_the_record(stream, t
 
 
 def test_cli_listen_from_a_wav_in_real_time(stream, tmp_path):
-    samples, _ = stream("walk forward four steps", 1.5, "stop", 1.0)
+    # In real time: 3 s between the command and "stop" leave the full decode ~2.9 s even at load 8
+    # (a stop heard while the command is still being decided cancels it, rightly).
+    samples, _ = stream("walk forward four steps", 3.0, "stop", 1.0)
     path = write_wav(tmp_path / "session.wav", samples)
     history = tmp_path / "h.jsonl"
     result = run_cli("--listen", "--audio-stream", str(path), "--parser", "rules", "--json",
@@ -176,6 +178,9 @@ def test_cli_listen_from_a_wav_in_real_time(stream, tmp_path):
     (["--text", "sit", "--audio-stream", "x.wav"], "only with --listen"),
     (["--listen", "--wake-word", "123"], "--wake-word needs a word"),
     (["--listen", "--dry-run"], "--dry-run does not combine"),
+    (["--text", "sit", "--max-command-age", "3"], "--max-command-age works only with --listen"),
+    (["--listen", "--max-command-age", "0"], "--max-command-age must be 0.5 to 120 seconds"),
+    (["--listen", "--max-command-age", "nan"], "--max-command-age must be 0.5 to 120 seconds"),
 ])
 def test_listen_flag_mistakes_are_one_line_errors(args, says, tmp_path):
     (tmp_path / "x.wav").write_bytes(b"RIFF")
@@ -223,7 +228,9 @@ def test_lab_voice_script_listens_to_a_streamed_wav(stream, tmp_path):
 
     from tests.conftest import ROOT, subprocess_env
 
-    samples, _ = stream("walk forward four steps", 1.5, "stop", 1.0)
+    # In real time: 3 s between the command and "stop" leave the full decode ~2.9 s even at load 8
+    # (a stop heard while the command is still being decided cancels it, rightly).
+    samples, _ = stream("walk forward four steps", 3.0, "stop", 1.0)
     path = write_wav(tmp_path / "session.wav", samples)
     result = subprocess.run([sys.executable, "run_voice_sim_pipeline.py", "--listen", "--audio-stream", str(path),
                              "--mode", "mock", "--parser", "rules"], cwd=ROOT / "llm_lab", env=subprocess_env(),
@@ -233,3 +240,84 @@ def test_lab_voice_script_listens_to_a_streamed_wav(stream, tmp_path):
     assert robot[0] == "[MOCK PUPPER] move forward" and robot[-1] == "[MOCK PUPPER] stop"
     assert robot.count("[MOCK PUPPER] move forward") < 4
     assert "[listen] stop: heard" in result.stderr
+
+
+class SlowModel:
+    """A language model that takes ``delays_s`` (virtual seconds, one per request) to answer, then
+    answers as the rules would: the guard's two channels agree, so only its lateness matters."""
+
+    name = "slow-model"
+
+    def __init__(self, clock, *delays_s):
+        self.clock, self.delays_s, self.asked = clock, list(delays_s), []
+        self.rules = RuleParser()
+
+    def respond(self, text):
+        self.asked.append(text)
+        delay_s = self.delays_s.pop(0) if self.delays_s else 0.0
+        if delay_s:
+            self.clock.sleep(delay_s)  # the decoder's thread follows the LockstepClock: no real wait
+        return self.rules.respond(text)
+
+
+def listen_with_model(samples, transcriber, tmp_path, *delays_s, options=ListenOptions()):
+    clock = LockstepClock()
+    backend = MockBackend(clock=clock, echo=None)
+    model = SlowModel(clock, *delays_s)
+    pipeline = Pipeline(parser=model, robot=KarelPupper(backend=backend, clock=clock), transcriber=transcriber,
+                        history=tmp_path / "history.jsonl")
+    statuses: list[str] = []
+    listener = Listener(source=WavStreamSource.from_samples(samples, clock=clock), pipeline=pipeline,
+                        options=options, on_status=statuses.append)
+    records = listener.run()
+    return records, backend, statuses, model, read_history(tmp_path / "history.jsonl")
+
+
+def test_a_model_answering_after_the_max_command_age_moves_nothing(stream, transcriber, tmp_path):
+    samples, _ = stream("turn left", 9.0)
+    records, backend, statuses, model, logged = listen_with_model(
+        samples, transcriber, tmp_path, 6.0, options=ListenOptions(max_command_age_s=4.0))
+    assert model.asked == ["Turn left."]                     # it was asked, and answered at 6 s
+    assert "turn left" not in backend.events                 # ... too late to move the robot
+    assert [r["status"] for r in records] == ["STALE"]
+    assert "--max-command-age 4 s" in records[0]["reason"] and "say it again" in records[0]["reason"]
+    assert [r["status"] for r in logged] == ["STALE"]       # in the utterance log too
+    assert sum(s.startswith("dropped") for s in statuses) == 1
+    assert any(s.startswith("busy: deciding") for s in statuses)   # said while it was waiting
+
+
+def test_a_model_answering_within_the_max_command_age_runs(stream, transcriber, tmp_path):
+    samples, _ = stream("turn left", 6.0)
+    records, backend, statuses, _, _ = listen_with_model(samples, transcriber, tmp_path, 2.0)
+    assert backend.events == ("turn left",)
+    assert records[0]["status"] == "SUCCESS" and 2.0 <= records[0]["voice"]["ready_after_s"] < 2.5
+    assert any(s.startswith("busy: deciding") for s in statuses)
+
+
+def test_a_stop_word_while_a_model_answers_stops_at_once_and_the_next_command_is_heard(
+        stream, transcriber, tmp_path):
+    samples, ends = stream("turn left", 1.0, "stop", 1.0, "sit down", 9.0)
+    records, backend, statuses, model, _ = listen_with_model(samples, transcriber, tmp_path, 30.0)
+    # The stop word did not wait for the model: backend.stop() right away, the late plan dropped.
+    assert backend.events[0] == "stop" and "turn left" not in backend.events
+    statuses_of = {r["status"] for r in records}
+    assert "STOPPED" in statuses_of and "STALE" not in statuses_of
+    cancelled = next(r for r in records if r["status"] == "IGNORED")
+    assert "cancelled: the stop word 'stop'" in cancelled["reason"]
+    # The listener was ready again at once: "sit down" was asked while the first request still ran,
+    # and moved the robot within a second of being said (virtual time: not a timing claim).
+    sit = next(r for r in records if r["commands"] == ["SIT"])
+    assert sit["status"] == "SUCCESS" and sit["voice"]["started_after_s"] < 1.0
+    assert model.asked == ["Turn left.", "Sit down."]
+    assert backend.events[-1] == "sit"
+
+
+def test_speech_while_the_last_command_is_decided_is_busy_not_silently_dropped(stream, transcriber, tmp_path):
+    samples, _ = stream("turn left", 0.6, "sit down", 6.0)
+    records, backend, statuses, model, logged = listen_with_model(samples, transcriber, tmp_path, 2.5)
+    assert backend.events == ("turn left",)                  # the first command, and only it, ran
+    busy = [r for r in records if r["status"] == "BUSY"]
+    assert len(busy) == 1 and "still being decided" in busy[0]["reason"]
+    assert any(s.startswith("busy: still deciding") for s in statuses)
+    assert model.asked == ["Turn left."]
+    assert sorted(r["status"] for r in logged) == ["BUSY", "SUCCESS"]
