@@ -13,6 +13,7 @@ Names load on first access (PEP 562), so run.py can add the flags without numpy;
 
 _WHERE = {
     "Endpointer": "endpoint",
+    "Pause": "endpoint",
     "SpeechStarted": "endpoint",
     "SpotRequest": "endpoint",
     "Utterance": "endpoint",
@@ -47,6 +48,7 @@ __all__ = [
     "ListenOptions",
     "Listener",
     "MicrophoneSource",
+    "Pause",
     "PlanRunner",
     "SpeechStarted",
     "Spot",

@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser, group: Any) -> None:
                        help='with --listen: act only on speech that starts with WORD (e.g. pupper); stop words interrupt a running plan without it')
     group.add_argument("--max-command-age", metavar="S", type=float, default=None,
                        help="with --listen: drop a spoken command whose plan is not ready S seconds after "
-                            "it was said (default 4; a slow model's late answer never moves the robot)")
+                            "it was said (default 5; a slow model's late answer never moves the robot)")
     if "--allow-unverified" not in parser._option_string_actions:
         group.add_argument("--allow-unverified", action="store_true",
                            help="run model plans that could not be verified (listen mode refuses them)")

@@ -4,7 +4,8 @@ Pure logic on (chunk, speech probability) pairs, so it is tested without a model
 word's quiet consonants inside it: speech starts at probability >= ``start_threshold`` and goes on
 while it stays >= ``stop_threshold``. An utterance ends after ``end_silence_s`` below that (the
 person stopped talking); a shorter ``pause_s`` gap asks for a stop-word check, so a spoken "stop" is
-looked at about 0.1 s after it ends, not 0.4 s. Long speech also asks for a check every
+looked at about 0.1 s after it ends, not 0.4 s, and a ``decode_after_s`` gap (0.2 s) is a
+:class:`Pause`, where the listener starts the full decode early. Long speech also asks for a check every
 ``spot_every_s``, so a "stop" said into continuous talk is still heard.
 """
 
@@ -14,11 +15,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Endpointer", "SpeechStarted", "SpotRequest", "Utterance", "END_SILENCE_S"]
+__all__ = ["Endpointer", "Pause", "SpeechStarted", "SpotRequest", "Utterance", "END_SILENCE_S", "DECODE_AFTER_S"]
 
 #: How long a silence ends an utterance. Short enough to answer promptly, long enough for the pause
 #: between "turn left" and "and sit" (espeak-ng leaves ~0.15 s; people about 0.2-0.3 s).
 END_SILENCE_S = 0.4
+#: How long a silence starts an early full decode (kept if nothing more is said): longer than the
+#: gaps between words (espeak-ng ~0.15 s), so a sentence is not decoded once per word - under load
+#: each wasted decode delayed the real one by a whole decode - and shorter than END_SILENCE_S.
+DECODE_AFTER_S = 0.2
 
 
 @dataclass(frozen=True)
@@ -37,6 +42,16 @@ class SpotRequest:
     voiced_end: int = 0                     # where the speech heard so far ended
     utterance: np.ndarray | None = None     # the whole utterance so far (for an early full decode)
     at_pause: bool = False                  # asked for by a pause (not by long speech)
+
+
+@dataclass(frozen=True)
+class Pause:
+    """The speaker paused ``decode_after_s``: ``samples`` is the utterance so far (from ``start``),
+    its speech ending at ``voiced_end``; worth decoding now, in case it is the end."""
+
+    samples: np.ndarray
+    start: int
+    voiced_end: int
 
 
 @dataclass(frozen=True)
@@ -67,6 +82,7 @@ class Endpointer:
         stop_threshold: float = 0.35,
         end_silence_s: float = END_SILENCE_S,
         pause_s: float = 0.1,
+        decode_after_s: float = DECODE_AFTER_S,
         preroll_s: float = 0.3,
         min_speech_s: float = 0.1,
         max_utterance_s: float = 15.0,
@@ -81,6 +97,7 @@ class Endpointer:
         chunks = lambda s: max(1, int(round(s * sample_rate_hz / chunk_frames)))  # noqa: E731
         self._end_chunks = chunks(end_silence_s)
         self._pause_chunks = chunks(pause_s)
+        self._decode_chunks = chunks(decode_after_s)
         self._preroll = int(preroll_s * sample_rate_hz)
         self._min_speech_chunks = chunks(min_speech_s)
         self._max_samples = int(max_utterance_s * sample_rate_hz)
@@ -143,6 +160,11 @@ class Endpointer:
             self._silent_chunks += 1
             if self._silent_chunks == self._pause_chunks and self._voiced_chunks >= self._min_speech_chunks:
                 events.append(self._spot_request(at_pause=True))
+            if self._silent_chunks == self._decode_chunks < self._end_chunks \
+                    and self._voiced_chunks >= self._min_speech_chunks:
+                samples = self._samples()
+                events.append(Pause(samples[: self._last_voiced_end - self._start + self._tail], self._start,
+                                    self._last_voiced_end))
         if self._silent_chunks >= self._end_chunks:
             events.append(self._finish(cut=False))
         elif self._position - self._start >= self._max_samples:

@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import BackendError, TranscriptionError
 from ..history import append_record
 from .decoder import Decoder
-from .endpoint import Endpointer, SpotRequest, Utterance
+from .endpoint import Endpointer, Pause, SpotRequest, Utterance
 from .runner import PlanRunner
 from .source import AudioSource
 from .spotter import Spot, StopWordSpotter, stop_phrases
@@ -45,10 +45,11 @@ __all__ = ["Listener", "ListenOptions", "strip_wake_word", "MAX_COMMAND_AGE_S"]
 log = logging.getLogger("pupper_bt")
 
 #: The oldest a spoken command may be when its plan is ready (end of the utterance -> plan ready).
-#: bench/bench_listen.py: about 0.8 s at idle on 2 cores; the issue's load 5-7 runs started motion
-#: 1.4-3.1 s after speech. 4 s keeps those, and refuses the late answer of a slow language model
-#: (``--llm-timeout`` is 30 s). On a slower machine raise it with ``--max-command-age``.
-MAX_COMMAND_AGE_S = 4.0
+#: Commands started 0.8 s after speech at idle, 1.4-3.1 s at load 5-7 (issue 20), and a decode took
+#: ~5 s at load 10 on 2 cores; a slow model may answer after 30 s (--llm-timeout). 5 s keeps the
+#: loaded cases and refuses the late answer; the status line says "busy" after 1 s meanwhile.
+#: On a slower machine raise it with --max-command-age.
+MAX_COMMAND_AGE_S = 5.0
 
 
 @dataclass(frozen=True)
@@ -184,6 +185,8 @@ class Listener:
                 self._segment = _Segment(event.start)
             elif isinstance(event, SpotRequest):
                 self._spot(event)
+            elif isinstance(event, Pause):
+                self._decode_early(event)
             elif isinstance(event, Utterance):
                 self._utterance(event)
             else:  # too short to be a word
@@ -254,8 +257,6 @@ class Listener:
             # Nothing to pre-empt: the utterance takes the command path (a spoken "stop" becomes a
             # STOP plan there). The short decode, prompted with stop words, hears "Wait." in a lone
             # "Pupper," far too readily to let it claim a command when nothing is running.
-            if request.at_pause and request.utterance is not None:
-                self._decode_early(request)
             return
         if spot.stop_word is None or segment.stop is not None:
             return
@@ -284,15 +285,14 @@ class Listener:
         self._status(f'stop: heard "{spot.first_sentence}", stopping the robot')
         segment.extras["stop_spotted_at_s"] = round(heard_at - self.source.time_of(0), 3)
 
-    def _decode_early(self, request: SpotRequest) -> None:
+    def _decode_early(self, pause: Pause) -> None:
         """At a pause, when idle, start transcribing the utterance so far: if the person has in
-        fact finished (no more speech within end_silence_s), the transcript is ready about when the
-        utterance ends, which saves most of the endpointing wait. If they go on, it is replaced. It
-        is only transcribed: a model is asked once the utterance is over, not about half of it."""
-        if self._busy or self.options.push_to_talk or request.voiced_end <= request.utterance_start:
+        fact finished, the transcript is ready about when the utterance ends, which saves most of
+        the endpointing wait. If they go on, it is replaced. Only transcribed: a model is asked
+        once the utterance is over, not about half of it. Never queued behind another decode."""
+        if self._busy or self.options.push_to_talk or not self.decoder.idle:
             return
-        samples = request.utterance[: request.voiced_end - request.utterance_start + int(0.15 * 16000)]
-        self.decoder.submit((request.utterance_start, request.voiced_end), samples, request.utterance_start)
+        self.decoder.submit((pause.start, pause.voiced_end), pause.samples, pause.start)
 
     def _stop_robot(self) -> None:
         try:
@@ -359,6 +359,7 @@ class Listener:
                 timing["transcribe_s"] = round(early[1], 3)
                 self.decoder.submit_plan(key, early[0])
             else:
+                self.decoder.abandon()  # an early decode of an earlier part of it: not wanted now
                 self.decoder.submit(key, utterance.samples, utterance.start, final=True)
         self._transcripts = {}
         self._pending = (key, utterance, timing)

@@ -158,16 +158,17 @@ def test_ctrl_c_while_a_plan_runs_stops_the_robot_and_keeps_the_record(stream, t
 
 
 def test_cli_listen_from_a_wav_in_real_time(stream, tmp_path):
-    # In real time: 3 s between the command and "stop" leave the full decode ~2.9 s even at load 8
-    # (a stop heard while the command is still being decided cancels it, rightly).
-    samples, _ = stream("walk forward four steps", 3.0, "stop", 1.0)
+    # In real time: an 8 s walk, and "stop" 5 s after the command, leave the full decode up to ~4.8 s
+    # at load 8-10 (a stop heard while the command is still being decided cancels it, rightly).
+    samples, _ = stream("walk forward eight steps", 5.0, "stop", 1.0)
     path = write_wav(tmp_path / "session.wav", samples)
     history = tmp_path / "h.jsonl"
+    # --max-command-age 60: this test is about pre-emption; at load 8 a full decode may take 4-5 s.
     result = run_cli("--listen", "--audio-stream", str(path), "--parser", "rules", "--json",
-                     "--history", str(history), timeout=120)
+                     "--history", str(history), "--max-command-age", "60", timeout=120)
     assert result.returncode == 0, result.stderr
     records = [json.loads(line) for line in result.stdout.splitlines()]
-    plan = next(r for r in records if r["commands"] == ["MOVE_FORWARD"] * 4)
+    plan = next(r for r in records if r["commands"] == ["MOVE_FORWARD"] * 8)
     assert plan["status"] == "PREEMPTED" and plan["voice"]["preempted_by"] == "voice"
     assert plan["events"][-1] == "stop"
     assert "[listen] listening" in result.stderr and "[listen] stop: heard" in result.stderr
@@ -228,9 +229,8 @@ def test_lab_voice_script_listens_to_a_streamed_wav(stream, tmp_path):
 
     from tests.conftest import ROOT, subprocess_env
 
-    # In real time: 3 s between the command and "stop" leave the full decode ~2.9 s even at load 8
-    # (a stop heard while the command is still being decided cancels it, rightly).
-    samples, _ = stream("walk forward four steps", 3.0, "stop", 1.0)
+    # In real time, as above (the lab script keeps the default --max-command-age: 5 s).
+    samples, _ = stream("walk forward eight steps", 4.5, "stop", 1.0)
     path = write_wav(tmp_path / "session.wav", samples)
     result = subprocess.run([sys.executable, "run_voice_sim_pipeline.py", "--listen", "--audio-stream", str(path),
                              "--mode", "mock", "--parser", "rules"], cwd=ROOT / "llm_lab", env=subprocess_env(),
@@ -238,7 +238,7 @@ def test_lab_voice_script_listens_to_a_streamed_wav(stream, tmp_path):
     assert result.returncode == 0, result.stderr
     robot = [line for line in result.stdout.splitlines() if line.startswith("[MOCK PUPPER]")]
     assert robot[0] == "[MOCK PUPPER] move forward" and robot[-1] == "[MOCK PUPPER] stop"
-    assert robot.count("[MOCK PUPPER] move forward") < 4
+    assert robot.count("[MOCK PUPPER] move forward") < 8
     assert "[listen] stop: heard" in result.stderr
 
 

@@ -47,6 +47,18 @@ def test_short_pause_asks_for_a_stop_word_check_long_before_the_end():
     assert spots[0][1].samples[0] == 0 and spots[0][1].end == (spots[0][0] + 1) * 512
 
 
+def test_an_early_decode_is_asked_for_at_a_real_pause_not_between_words():
+    from pupper_bt.voice import Pause
+
+    # two words 0.1 s apart (a gap between words), then 0.25 s (a pause), then the end
+    events = feed(Endpointer(), [0.9] * 10 + [0.0] * 3 + [0.9] * 10 + [0.0] * 8 + [0.9] * 5 + [0.0] * 20)
+    pauses = [(i, e) for i, e in events if isinstance(e, Pause)]
+    assert [i for i, _ in pauses] == [28, 41]      # 6 chunks (0.19 s) after the 2nd word, and after the last
+    i, pause = pauses[0]
+    assert pause.voiced_end == 23 * 512 and pause.samples[0] == 0   # the utterance so far
+    assert any(isinstance(e, SpotRequest) and e.at_pause for n, e in events if n == 12)  # stop words: 0.1 s
+
+
 def test_hysteresis_keeps_a_quiet_consonant_inside_the_word():
     events = feed(Endpointer(), [0.9] * 10 + [0.4] * 20 + [0.9] * 5 + [0.0] * 20)
     assert sum(isinstance(e, Utterance) for _, e in events) == 1
