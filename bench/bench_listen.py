@@ -1,22 +1,25 @@
 """Listening benchmark: spoken "stop" -> backend.stop(), end of a command -> first motion, false
 triggers, and the CPU cost of idle listening. espeak-ng speech streamed in REAL TIME.
 
-    python bench/bench_listen.py [--trials 10] [--noise-s 60] [--idle-s 20] [--voices en-us,en-gb,...]
+    python bench/bench_listen.py [--runs 3] [--trials 10] [--pin] [--noise-s 60] [--idle-s 20] [--voices ...]
 
 Everything runs as ``--listen --audio-stream`` does: a WavStreamSource on the wall clock, the real
 Silero VAD, the real tiny.en model (full decode for commands, short-context decode for stop words),
 the rule parser, and a mock robot whose start()/stop() calls are timestamped on the same clock.
 
-- **stop**: one stream of ``trials`` cycles "walk forward four steps", 1 s silence, a stop word
-  (stop / halt / freeze / wait / Pupper stop, rotating voices), 2.5 s silence. Latency = the
-  robot's stop() call minus the moment the stop word's last voiced sample was streamed.
-- **command**: in the same stream, the end of "walk forward four steps" -> the first move's start().
-- **false triggers**: ``noise_s`` of espeak-ng reading ordinary paragraphs (no wake word) and sox
-  pink noise, with ``--wake-word pupper``: motions (start() of any motion) and stops (stop words
+- **stop**: ``runs`` streams of ``trials`` cycles "walk forward four steps", 1 s silence, a stop
+  phrase (the STOP command's phrases in the commands config, and "Pupper stop", rotating; voices
+  rotating), 2.5 s silence. Latency = the robot's stop() call minus the moment the stop word's last
+  voiced sample was streamed. Median and p90 are over all runs.
+- **command**: in the same streams, the end of "walk forward four steps" -> the first move's start().
+- **false triggers**: ``noise_s`` of espeak-ng reading ordinary paragraphs and sox pink noise, with
+  ``--wake-word pupper`` and without one: motions (start() of any motion) and stops (stop words
   heard: stop() calls and STOPPED records).
 - **idle CPU**: process CPU time over wall time while streaming ``idle_s`` of quiet room noise.
 
-Prints markdown. Timing on a 2-core machine shared with other work: run it on a quiet machine.
+``--pin``: everything on one core (``taskset -c 0``) with a CPU burner on the other, as a stand-in
+for a Pi-class machine. Prints markdown with the conditions (load average included): timing on a
+machine shared with other work is pessimistic.
 """
 
 from __future__ import annotations
@@ -34,13 +37,15 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # measure this checkout
 
+from bench.pinning import conditions, pinned  # noqa: E402
 from pupper_bt import KarelPupper, MockBackend, MonotonicClock, Pipeline, RuleParser  # noqa: E402
 from pupper_bt.audio import load_audio  # noqa: E402
 from pupper_bt.speech import Transcriber  # noqa: E402
 from pupper_bt.voice import ListenOptions, Listener, WavStreamSource  # noqa: E402
+from pupper_bt.voice.spotter import stop_phrases  # noqa: E402
 
 VOICES = ("en-us", "en-gb", "en-us+f3", "en-gb-scotland", "en-029")
-STOPS = ("stop", "halt", "freeze", "wait", "Pupper stop")
+STOPS = (*stop_phrases(), "Pupper stop")
 PARAGRAPHS = (
     "Yesterday I went to the library to return some books, and on the way back I bought bread.",
     "The meeting moved to Thursday afternoon because half of the team was travelling this week.",
@@ -111,9 +116,55 @@ def pct(values, q):
     return values[min(len(values) - 1, int(round(q * (len(values) - 1))))]
 
 
+def cycles(folder: Path, voices, trials: int, offset: int):
+    """One walk-then-stop stream: samples, where each command and stop word ends, their labels."""
+    z = lambda s: np.zeros(int(s * RATE), dtype=np.float32)  # noqa: E731
+    parts, command_ends, stop_ends, labels = [z(0.5)], [], [], []
+    n = len(parts[0])
+    for k in range(trials):
+        i = offset + k
+        voice, word = voices[i % len(voices)], STOPS[i % len(STOPS)]
+        walk = speak(folder, "walk forward four steps", voice)
+        stop = speak(folder, word, voice)
+        command_ends.append(n + voiced_end(walk))
+        parts += [walk, z(1.0)]
+        n += len(walk) + int(1.0 * RATE)
+        stop_ends.append(n + voiced_end(stop))
+        labels.append(f"{word} ({voice})")
+        parts += [stop, z(2.5)]
+        n += len(stop) + int(2.5 * RATE)
+    return np.concatenate(parts), command_ends, stop_ends, labels
+
+
+def measure_cycles(samples, command_ends, stop_ends, labels, transcriber):
+    records, backend, source, _ = run(samples, transcriber)
+    stop_lat, motion_lat, missed = [], [], []
+    for i, (c_end, s_end) in enumerate(zip(command_ends, stop_ends)):
+        c_time, s_time = source.time_of(c_end), source.time_of(s_end)
+        nxt = source.time_of(command_ends[i + 1]) if i + 1 < len(command_ends) else float("inf")
+        first = next((t for t, cmd in backend.starts if c_time <= t < s_time), None)
+        if first is not None:
+            motion_lat.append(first - c_time)
+        stopped = next((t for t in backend.stops if s_time - 0.5 <= t < nxt), None)
+        if stopped is None:
+            missed.append(labels[i])
+        else:  # a stop word while the command is still being decided stops the robot too
+            stop_lat.append(stopped - s_time)
+    preempted = sum(r["status"] == "PREEMPTED" and (r.get("voice") or {}).get("preempted_by") == "voice"
+                    for r in records)
+    plans = [r for r in records if r.get("commands") and r["status"] not in ("IGNORED", "BUSY", "STALE", "STOPPED")]
+    early = sum(bool((r.get("voice") or {}).get("decoded_early")) for r in plans)
+    odd = [r["status"] for r in records if r["status"] in ("BUSY", "STALE")]
+    odd += ["cancelled before it started" for r in records
+            if r["status"] == "IGNORED" and r["reason"].startswith("cancelled")]
+    return stop_lat, motion_lat, missed, preempted, early, len(plans), odd
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--trials", type=int, default=10)
+    ap.add_argument("--pin", action="store_true", help="one core (taskset -c 0), a CPU burner on the other")
     ap.add_argument("--noise-s", type=float, default=60.0)
     ap.add_argument("--idle-s", type=float, default=20.0)
     ap.add_argument("--voices", default=",".join(VOICES))
@@ -121,44 +172,30 @@ def main() -> None:
     for tool in ("espeak-ng", "sox"):
         if shutil.which(tool) is None:
             sys.exit(f"{tool} is not installed: sudo apt install {tool}")
-    voices = [v for v in args.voices.split(",") if v]
+    with pinned(args.pin):
+        bench(args, [v for v in args.voices.split(",") if v])
+
+
+def bench(args, voices) -> None:
     transcriber = Transcriber().load()
     z = lambda s: np.zeros(int(s * RATE), dtype=np.float32)  # noqa: E731
 
     with tempfile.TemporaryDirectory(prefix="bench_listen_") as tmp:
         folder = Path(tmp)
-        # 1+2: command -> motion and stop -> stop(), one stream
-        parts, command_ends, stop_ends, labels = [z(0.5)], [], [], []
-        n = len(parts[0])
-        for i in range(args.trials):
-            voice, word = voices[i % len(voices)], STOPS[i % len(STOPS)]
-            walk = speak(folder, "walk forward four steps", voice)
-            stop = speak(folder, word, voice)
-            command_ends.append(n + voiced_end(walk))
-            n += len(walk)
-            parts += [walk, z(1.0)]
-            n += int(1.0 * RATE)
-            stop_ends.append(n + voiced_end(stop))
-            labels.append(f"{word} ({voice})")
-            parts += [stop, z(2.5)]
-            n += len(stop) + int(2.5 * RATE)
-        records, backend, source, _ = run(np.concatenate(parts), transcriber)
-        stop_lat, motion_lat, missed = [], [], []
-        for i, (c_end, s_end) in enumerate(zip(command_ends, stop_ends)):
-            c_time, s_time = source.time_of(c_end), source.time_of(s_end)
-            nxt = source.time_of(command_ends[i + 1]) if i + 1 < len(command_ends) else float("inf")
-            first = next((t for t, cmd in backend.starts if c_time <= t < s_time), None)
-            if first is not None:
-                motion_lat.append(first - c_time)
-            stopped = next((t for t in backend.stops if s_time - 0.5 <= t < nxt), None)
-            if stopped is None or first is None:
-                missed.append(labels[i] + ("" if first is not None else " (command not run)"))
-            else:
-                stop_lat.append(stopped - s_time)
-        preempted = sum(r["status"] == "PREEMPTED" and (r.get("voice") or {}).get("preempted_by") == "voice"
-                        for r in records)
+        # 1+2: command -> motion and stop -> stop(), runs x trials cycles (1 s from command to stop
+        # word, as before: on a loaded machine the command may still be being decided then)
+        stop_lat, motion_lat, missed, preempted, early, plans, odd = [], [], [], 0, 0, 0, []
+        for r in range(args.runs):
+            got = measure_cycles(*cycles(folder, voices, args.trials, r * args.trials), transcriber)
+            stop_lat += got[0]
+            motion_lat += got[1]
+            missed += got[2]
+            preempted += got[3]
+            early += got[4]
+            plans += got[5]
+            odd += got[6]
 
-        # 3: false triggers with a wake word
+        # 3: false triggers, with and without a wake word
         noise_parts, total = [], 0.0
         i = 0
         while total < args.noise_s / 2:
@@ -167,15 +204,21 @@ def main() -> None:
             total += len(speech) / RATE + 0.7
             i += 1
         noise_parts.append(pink_noise(folder, args.noise_s - total, -20.0))
-        nrecords, nbackend, _, _ = run(np.concatenate(noise_parts), transcriber, wake_word="pupper")
-        motions = [c for _, c in nbackend.starts if c != "STOP"]
-        heard_stops = sum(r["status"] == "STOPPED" for r in nrecords)
+        ordinary = np.concatenate(noise_parts)
+        false = {}
+        for wake in ("pupper", None):
+            nrecords, nbackend, _, _ = run(ordinary, transcriber, wake_word=wake)
+            false[wake] = ([c for _, c in nbackend.starts if c != "STOP"],
+                           sum(r["status"] == "STOPPED" for r in nrecords), len(nbackend.stops),
+                           sum(r["status"] in ("IGNORED", "BUSY") for r in nrecords))
 
         # 4: idle CPU
         _, _, _, idle_cpu = run(pink_noise(folder, args.idle_s, -45.0), transcriber)
 
-    print("## Listening (`python bench/bench_listen.py`)\n")
-    print(f"espeak-ng speech streamed in real time, voices {', '.join(voices)}; real Silero VAD and tiny.en.\n")
+    n = args.runs * args.trials
+    print("## Listening (`python bench/bench_listen.py" + (" --pin" if args.pin else "") + "`)\n")
+    print(f"espeak-ng speech streamed in real time, voices {', '.join(voices)}; real Silero VAD and tiny.en; "
+          f"{args.runs} runs x {args.trials} walk-then-stop cycles; {conditions(args.pin)}.\n")
     print("| measure | median | p90 | n |")
     print("|---|---|---|---|")
     if stop_lat:
@@ -185,11 +228,16 @@ def main() -> None:
         print(f"| end of command utterance -> first motion | {statistics.median(motion_lat) * 1000:.0f} ms "
               f"| {pct(motion_lat, 0.9) * 1000:.0f} ms | {len(motion_lat)} |")
     print()
-    print(f"- plans pre-empted by voice: {preempted}/{args.trials}; missed: {', '.join(missed) or 'none'}")
-    print(f"- false triggers over {args.noise_s:.0f} s of ordinary speech ({i} paragraphs) and pink noise, "
-          f"--wake-word pupper: {len(motions)} motions, {heard_stops} stop words heard "
-          f"({len(nbackend.stops)} backend stops); utterances ignored: "
-          f"{sum(r['status'] == 'IGNORED' for r in nrecords)}")
+    print(f"- plans pre-empted by voice: {preempted}/{n} ({100 * preempted / n:.0f}%); "
+          f"missed: {', '.join(missed) or 'none'}")
+    counts = ", ".join(f"{k}: {odd.count(k)}" for k in dict.fromkeys(odd)) or "none"
+    print(f"- commands decoded early (at the pause): {early}/{plans}; not run (busy, stale, or the stop word came "
+          f"before the command was decided): {counts}")
+    for wake, (motions, heard_stops, stops, ignored) in false.items():
+        print(f"- false triggers over {args.noise_s:.0f} s of ordinary speech ({i} paragraphs) and pink noise, "
+              f"{'--wake-word ' + wake if wake else 'no wake word'}: {len(motions)} motions"
+              f"{' (' + ', '.join(motions) + ')' if motions else ''}, {heard_stops} stop words heard "
+              f"({stops} backend stops); utterances ignored: {ignored}")
     print(f"- idle listening (quiet pink noise, {args.idle_s:.0f} s): {idle_cpu * 100:.1f}% of one core")
 
 

@@ -256,8 +256,10 @@ class Transcriber:
         self._config = config
         self.device = device
         self.compute_type = compute_type
-        # CTranslate2's own default (4 threads) oversubscribes a 2-core machine and was slower there.
-        self.cpu_threads = cpu_threads if cpu_threads is not None else min(4, os.cpu_count() or 1)
+        # CTranslate2's own default (4 threads) oversubscribes a 2-core machine and was slower there;
+        # the cores this process may use (taskset), not the machine's, so a pinned run is not thrashed.
+        usable = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)
+        self.cpu_threads = cpu_threads if cpu_threads is not None else min(4, usable)
         self.beam_size = beam_size
         self.language = language
         self.detect_speech = detect_speech
