@@ -18,6 +18,8 @@ bench:
 	$(PY) bench/bench_parsers.py --parsers rules mock
 	$(PY) bench/bench_speech.py
 	$(PY) bench/bench_listen.py
+	$(PY) bench/bench_listen.py --pin
+	$(PY) bench/bench_stopwords.py
 	$(PY) bench/bench_ros2.py
 	$(PY) bench/bench_console.py
 	$(PY) bench/bench_signals.py --runs 10

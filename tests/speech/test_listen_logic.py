@@ -249,3 +249,42 @@ def test_no_microphone_is_a_one_line_error_that_suggests_a_recording():
     with pytest.raises(TranscriptionError, match="--audio-stream FILE.wav") as err:
         MicrophoneSource(clock=FakeClock(), sounddevice_module=_FakeSoundDevice(present=False)).start()
     assert "\n" not in str(err.value)
+
+
+def test_the_decoder_keeps_one_waiting_job_and_abandoned_work_never_comes_back():
+    from types import SimpleNamespace
+
+    from pupper_bt.speech import Transcript
+    from pupper_bt.voice.decoder import Decoder
+
+    clock = LockstepClock()
+    heard = []
+
+    class SlowTranscriber:  # each transcription takes 1 s of virtual time
+        def transcribe(self, clip):
+            heard.append(clip.source)
+            clock.sleep(1.0)
+            return Transcript(text=clip.source, language="en", duration_s=1.0, confidence=0.9, no_speech_prob=0.0)
+
+    pipeline = SimpleNamespace(robot=SimpleNamespace(clock=clock), transcriber=SlowTranscriber())
+    decoder = Decoder(pipeline=pipeline, planner=lambda transcript: f"plan for {transcript.text}")
+    decoder.start()
+    audio = np.zeros(1600, dtype=np.float32)
+    decoder.submit("A", audio, 16000)                 # starts at once
+    clock.sleep(0.1)
+    decoder.submit("B", audio, 32000)                 # waits ...
+    decoder.submit("C", audio, 48000)                 # ... and is replaced: only the latest is wanted
+    clock.sleep(0.4)
+    assert decoder.submitted("A") and decoder.submitted("C") and not decoder.submitted("B")
+    decoder.abandon()                                 # a stop word: drop everything, A included
+    decoder.submit("D", audio, 64000, final=True)     # a fresh worker takes it now, not after A
+    results = []
+    for _ in range(40):
+        clock.sleep(0.1)
+        results += decoder.poll()
+    decoder.close()
+    assert heard == ["speech at 1.0 s", "speech at 4.0 s"]          # B and C were never decoded
+    assert [(kind, key, value) for kind, key, value, _, _ in results] == [("turn", "D", "plan for speech at 4.0 s")]
+    kind, key, value, transcribe_s, ready_at = results[0]
+    assert transcribe_s == pytest.approx(1.0) and ready_at == pytest.approx(1.5, abs=0.11)  # A's 1 s did not delay it
+    assert decoder.idle and not decoder.stalled
