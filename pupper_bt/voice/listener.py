@@ -245,6 +245,11 @@ class Listener:
     def _spot(self, request: SpotRequest, *, full_window: bool = False) -> None:
         segment = self._segment or _Segment(request.utterance_start)
         self._segment = segment
+        if not self._busy or segment.stop is not None:
+            # Nothing to pre-empt: the utterance takes the command path (a spoken "stop" becomes a
+            # STOP plan there), and the CPU goes to its decode. The short decode, prompted with stop
+            # words, hears "Wait." in a lone "Pupper," far too readily to let it claim a command.
+            return
         try:
             spot = self.spotter.spot(request.samples, full_window=full_window)
         except TranscriptionError as exc:
@@ -253,12 +258,7 @@ class Listener:
             spot = Spot(text="", stop_word="stop", no_speech_prob=0.0, decode_s=0.0,
                         window_s=len(request.samples) / 16000)
         segment.spot = spot
-        if not self._busy:
-            # Nothing to pre-empt: the utterance takes the command path (a spoken "stop" becomes a
-            # STOP plan there). The short decode, prompted with stop words, hears "Wait." in a lone
-            # "Pupper," far too readily to let it claim a command when nothing is running.
-            return
-        if spot.stop_word is None or segment.stop is not None:
+        if spot.stop_word is None:
             return
         segment.stop, segment.stop_end = spot, request.end
         heard_at = self.clock.now()
