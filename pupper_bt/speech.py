@@ -300,9 +300,22 @@ class Transcriber:
         return self
 
     def whisper_model(self) -> Any:
-        """The loaded faster-whisper ``WhisperModel`` (loaded now if needed), for decoders that share
-        it (the listener's stop-word spotter), so one process holds one copy of the model."""
+        """The loaded faster-whisper ``WhisperModel`` (loaded now if needed)."""
         return self.load()._model
+
+    def second_model(self, *, cpu_threads: int = 1) -> Any:
+        """Another ``WhisperModel`` of the same model, with its own CTranslate2 replica: a model
+        runs one request at a time, so a decoder that must never wait for a transcription (the
+        listener's stop-word spotter) needs its own. Costs one more load (~1 s, ~40 MB for tiny.en)."""
+        self.load()
+        target, label = resolve_model(self._model_spec)
+        from faster_whisper import WhisperModel
+
+        try:
+            return WhisperModel(target, device=self.device, compute_type=self.compute_type,
+                                cpu_threads=cpu_threads, local_files_only=True, download_root=self.download_root)
+        except Exception as exc:  # the first load worked, so this is rare: say what to do
+            raise TranscriptionError(_load_error(label, target, exc)) from exc
 
     def load(self) -> "Transcriber":
         """Load the model now (otherwise the first :meth:`transcribe` does). Returns self."""

@@ -105,8 +105,8 @@ class Listener:
         self.pipeline = pipeline
         self.options = options
         self.clock = pipeline.robot.clock
-        self.spotter = spotter if spotter is not None else StopWordSpotter(
-            transcriber=pipeline.transcriber, clock=self.clock, phrases=stop_phrases(pipeline.robot.config))
+        self.spotter = spotter if spotter is not None else StopWordSpotter(  # own model: never queued
+            transcriber=pipeline.transcriber, clock=self.clock, phrases=stop_phrases(pipeline.robot.config), own_model=True)
         self.vad = vad if vad is not None else StreamingVad()
         self.endpointer = endpointer if endpointer is not None else Endpointer()
         self.runner = PlanRunner(pipeline=pipeline)
@@ -342,7 +342,8 @@ class Listener:
         self._record(text=heard, commands=[], status="BUSY", voice=timing, reason=(
             f'spoken while the last command was still being decided ({age_s:.1f} s): say it again once that '
             'one has run, or say "stop"'))
-        self._status(f'busy: still deciding the last command; say {repr(heard) if heard else "this one"} again in a moment')
+        what = '"' + heard + '"' if heard else "this one"
+        self._status(f"busy: still deciding the last command; say {what} again in a moment")
 
     def _command(self, utterance: Utterance, segment: _Segment, timing: dict | None = None) -> None:
         timing = timing if timing is not None else self._timing(utterance)
@@ -404,7 +405,8 @@ class Listener:
             timing["stale_plan"] = turn.plan.names
         self._record(text=heard, commands=[], status="STALE", voice=timing, transcript=t, reason=(
             f"stale: its plan was not ready {age_s:.1f} s after it was said (--max-command-age {limit:g} s): say it again"))
-        self._status(f"dropped {repr(heard) if heard else 'the last command'}: not decided within {limit:g} s; say it again")
+        what = '"' + heard + '"' if heard else "the last command"
+        self._status(f"dropped {what}: not decided within {limit:g} s; say it again")
 
     def _finished(self, turn: Any) -> None:
         self._keep(turn.record())

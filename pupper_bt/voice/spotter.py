@@ -112,16 +112,20 @@ class Spot:
 class StopWordSpotter:
     """``spot(samples) -> Spot`` on 16 kHz mono audio, using ``transcriber``'s Whisper model.
 
-    ``transcriber`` is a :class:`~pupper_bt.speech.Transcriber` (its model is loaded on first use
-    and shared, so the listener loads one model). Not thread-safe: the listener's thread calls it.
+    ``transcriber`` is a :class:`~pupper_bt.speech.Transcriber`. ``own_model``: load a second copy
+    of its model for the spotter (the listener does): a CTranslate2 model runs one request at a
+    time, so with a shared one a stop word waited for the whole transcription of the command being
+    decided (seconds under load). Not thread-safe: the listener's thread calls it.
     """
 
     name = "whisper"
 
     def __init__(self, *, transcriber: Any, clock: Clock | None = None,
                  phrases: Iterable[str] | None = None, max_no_speech_prob: float = 0.6,
-                 max_new_tokens: int = 8, min_window_s: float = 2.0) -> None:
+                 max_new_tokens: int = 8, min_window_s: float = 2.0, own_model: bool = False) -> None:
         self.transcriber = transcriber
+        self.own_model = own_model
+        self._model: Any = None
         self.clock = clock if clock is not None else MonotonicClock()
         self.phrases = tuple(phrases) if phrases is not None else stop_phrases()
         self.max_no_speech_prob = max_no_speech_prob
@@ -129,8 +133,13 @@ class StopWordSpotter:
         self.min_window_s = min_window_s
         self._prompt_ids: list[int] | None = None
 
+    def _whisper(self) -> Any:
+        if self._model is None:
+            self._model = self.transcriber.second_model() if self.own_model else self.transcriber.whisper_model()
+        return self._model
+
     def load(self) -> "StopWordSpotter":
-        model = self.transcriber.whisper_model()
+        model = self._whisper()
         if self._prompt_ids is None:
             from faster_whisper.tokenizer import Tokenizer
 
@@ -150,7 +159,7 @@ class StopWordSpotter:
         from ..errors import TranscriptionError
 
         self.load()
-        model = self.transcriber.whisper_model()
+        model = self._whisper()
         samples = np.asarray(samples, dtype=np.float32)
         rate = 16000
         # Silence around the window: at least min_window_s in all, so a lone "stop" has context.
