@@ -399,7 +399,8 @@ def _main(argv: list[str] | None, signals: StopSignals) -> int:
     _setup_output(args.verbose)
     human = not args.json
     out = _Printer(enabled=human and not args.quiet)
-    listening = args.listen or args.audio_stream or args.push_to_talk or args.wake_word
+    listening = (args.listen or args.audio_stream or args.push_to_talk or args.wake_word
+                 or args.max_command_age is not None)
     if args.emergency_stop or (listening and args.backend == "pupper-v3"):
         return real_robot_only(backend=args.backend, emergency_stop=args.emergency_stop,
                                config_path=args.config)

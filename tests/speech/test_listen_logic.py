@@ -47,6 +47,18 @@ def test_short_pause_asks_for_a_stop_word_check_long_before_the_end():
     assert spots[0][1].samples[0] == 0 and spots[0][1].end == (spots[0][0] + 1) * 512
 
 
+def test_an_early_decode_is_asked_for_at_a_real_pause_not_between_words():
+    from pupper_bt.voice import Pause
+
+    # two words 0.1 s apart (a gap between words), then 0.25 s (a pause), then the end
+    events = feed(Endpointer(), [0.9] * 10 + [0.0] * 3 + [0.9] * 10 + [0.0] * 8 + [0.9] * 5 + [0.0] * 20)
+    pauses = [(i, e) for i, e in events if isinstance(e, Pause)]
+    assert [i for i, _ in pauses] == [28, 41]      # 6 chunks (0.19 s) after the 2nd word, and after the last
+    i, pause = pauses[0]
+    assert pause.voiced_end == 23 * 512 and pause.samples[0] == 0   # the utterance so far
+    assert any(isinstance(e, SpotRequest) and e.at_pause for n, e in events if n == 12)  # stop words: 0.1 s
+
+
 def test_hysteresis_keeps_a_quiet_consonant_inside_the_word():
     events = feed(Endpointer(), [0.9] * 10 + [0.4] * 20 + [0.9] * 5 + [0.0] * 20)
     assert sum(isinstance(e, Utterance) for _, e in events) == 1
@@ -69,6 +81,23 @@ def test_a_click_is_not_an_utterance_and_long_speech_is_cut_and_checked():
 ])
 def test_stop_words_are_whole_words_anywhere(text, word):
     assert stop_word_in(text) == word
+
+
+def test_the_stop_words_are_the_stop_commands_phrases_in_the_config(tmp_path):
+    import json
+
+    from pupper_bt.commands import DEFAULT_CONFIG_PATH, load_config
+    from pupper_bt.voice.spotter import stop_phrases
+
+    assert stop_phrases() == ("stop", *load_config().spec("STOP").phrases)   # not a list of its own
+    data = json.loads(DEFAULT_CONFIG_PATH.read_text())
+    data["commands"]["STOP"]["phrases"] = ["whoa there", "enough"]
+    path = tmp_path / "commands_config.json"
+    path.write_text(json.dumps(data))
+    phrases = stop_phrases(load_config(path))
+    assert phrases == ("stop", "whoa there", "enough")
+    assert stop_word_in("Whoa!", phrases=phrases) == "whoa" and stop_word_in("Enough.", phrases=phrases) == "enough"
+    assert stop_word_in("Wait.", phrases=phrases) is None   # no longer one of them
 
 
 def test_first_sentence_drops_the_short_decodes_repetitions():
@@ -220,3 +249,42 @@ def test_no_microphone_is_a_one_line_error_that_suggests_a_recording():
     with pytest.raises(TranscriptionError, match="--audio-stream FILE.wav") as err:
         MicrophoneSource(clock=FakeClock(), sounddevice_module=_FakeSoundDevice(present=False)).start()
     assert "\n" not in str(err.value)
+
+
+def test_the_decoder_keeps_one_waiting_job_and_abandoned_work_never_comes_back():
+    from types import SimpleNamespace
+
+    from pupper_bt.speech import Transcript
+    from pupper_bt.voice.decoder import Decoder
+
+    clock = LockstepClock()
+    heard = []
+
+    class SlowTranscriber:  # each transcription takes 1 s of virtual time
+        def transcribe(self, clip):
+            heard.append(clip.source)
+            clock.sleep(1.0)
+            return Transcript(text=clip.source, language="en", duration_s=1.0, confidence=0.9, no_speech_prob=0.0)
+
+    pipeline = SimpleNamespace(robot=SimpleNamespace(clock=clock), transcriber=SlowTranscriber())
+    decoder = Decoder(pipeline=pipeline, planner=lambda transcript: f"plan for {transcript.text}")
+    decoder.start()
+    audio = np.zeros(1600, dtype=np.float32)
+    decoder.submit("A", audio, 16000)                 # starts at once
+    clock.sleep(0.1)
+    decoder.submit("B", audio, 32000)                 # waits ...
+    decoder.submit("C", audio, 48000)                 # ... and is replaced: only the latest is wanted
+    clock.sleep(0.4)
+    assert decoder.submitted("A") and decoder.submitted("C") and not decoder.submitted("B")
+    decoder.abandon()                                 # a stop word: drop everything, A included
+    decoder.submit("D", audio, 64000, final=True)     # a fresh worker takes it now, not after A
+    results = []
+    for _ in range(40):
+        clock.sleep(0.1)
+        results += decoder.poll()
+    decoder.close()
+    assert heard == ["speech at 1.0 s", "speech at 4.0 s"]          # B and C were never decoded
+    assert [(kind, key, value) for kind, key, value, _, _ in results] == [("turn", "D", "plan for speech at 4.0 s")]
+    kind, key, value, transcribe_s, ready_at = results[0]
+    assert transcribe_s == pytest.approx(1.0) and ready_at == pytest.approx(1.5, abs=0.11)  # A's 1 s did not delay it
+    assert decoder.idle and not decoder.stalled
