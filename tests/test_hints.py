@@ -37,11 +37,7 @@ NAMED_ON_PURPOSE = {
         "fills in the `python -m pupper_bt.sim --namespace X` command the message quotes",
 }
 # (file, flag): still to fix in a file another part owns (the fix named), so the check is visible.
-PENDING = {
-    ("pupper_bt/voice/listener.py", "--allow-unverified"):
-        "refuse through Pipeline.permit(turn), whose unverified_hint is the program's own",
-    ("pupper_bt/voice/spotter.py", "--text"): 'flag_hint("--text", " with --text")',
-}
+PENDING: dict[tuple[str, str], str] = {}
 
 # (program, how to start it, its entry module) -- a program without argparse lists its flags.
 PROGRAMS = {

@@ -83,7 +83,7 @@ from .grammar_plan import REFUSAL_REASONS, Derived, grammar_reader
 from .spelling import vocabulary_corrector
 from .rule_clauses import Clause, read_clause, sentences
 from .rule_lexer import (AMBIGUOUS, CANCELLED, FLOODING, INJECTION, INTERNAL, NEGATED, NOTHING,
-                         QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, WORD, Ev, code_excerpt,
+                         QUESTION, TOO_LONG, UNKNOWN, UNSAFE, UNSUPPORTED, code_excerpt,
                          normalise, prepare, read_events, show, tokenise, window_checks)
 
 __all__ = ["RuleParser", "RuleResult", "MAX_INPUT_CHARS", "CATEGORIES"]

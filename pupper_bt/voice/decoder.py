@@ -186,7 +186,9 @@ class Decoder:
 
     def _work(self) -> None:
         me = threading.current_thread()
-        wait = getattr(self.clock, "wait", None)
+        # On a lock-step clock the wait must go through the clock (the test driver steps it); any
+        # other clock's wait would jump simulated time from this thread, so wait on the event.
+        lockstep = callable(getattr(self.clock, "enlist", None))
         while not self._closing:
             with self._lock:
                 if self._current is None:
@@ -199,8 +201,8 @@ class Decoder:
                 if job is None:
                     self._wake.clear()
             if job is None:
-                if callable(wait):
-                    wait(self._wake, 0.25)
+                if lockstep:
+                    self.clock.wait(self._wake, 0.25)
                 else:
                     self._wake.wait(0.25)
                 continue

@@ -5,10 +5,9 @@ from __future__ import annotations
 
 import difflib
 import re
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
-from ..sanitize import Plan
 from .spotter import words_of
 
 __all__ = ["Planned", "Skip", "plan_transcript", "strip_wake_word"]
@@ -79,8 +78,7 @@ def plan_transcript(transcript: Any, *, pipeline: Any, wake_word: str | None, si
     turn = pipeline.plan_text(text, input="audio", transcript=transcript)
     plan_s = clock.now() - started
     if getattr(turn, "needs_confirmation", False) and not allow_unverified:
-        turn = replace(turn, plan=Plan.stop(
-            "an unverified model plan would move the robot and nobody can confirm it in listen "
-            "mode: rephrase it, or pass --allow-unverified"))
-        return Planned(turn, plan_s, "refused: unverified plan (pass --allow-unverified to run such plans)")
+        turn = pipeline.permit(turn)  # the one gate's refusal, hints and all: nobody is asked here
+        if turn.plan.refused:
+            return Planned(turn, plan_s, f"refused: {turn.plan.reason}")
     return Planned(turn, plan_s)

@@ -30,7 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import BackendError, TranscriptionError
-from ..history import append_record
+from ..history import append_record, utterance_record
 from .decoder import Decoder
 from .endpoint import Endpointer, Pause, SpotRequest, Utterance
 from .runner import PlanRunner
@@ -423,13 +423,8 @@ class Listener:
 
     def _record(self, *, text: str, commands: list[str], status: str, reason: str,
                 voice: dict, transcript: Any = None) -> None:
-        t = transcript
-        record = {
-            "input": "voice", "text": text,
-            "transcript": t.to_dict() if t is not None and hasattr(t, "to_dict") else None,
-            "parser": None, "raw": None, "commands": commands, "rejected": [], "reason": reason,
-            "status": status, "events": [], "outcomes": [], "error": None, "voice": voice,
-        }
+        record = utterance_record(input="voice", text=text, transcript=transcript,
+                                  commands=commands, status=status, reason=reason, voice=voice)
         self._keep(record)
         history = self.pipeline.history
         if history is not False:

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..clock import Clock, MonotonicClock
 from ..commands import Command, CommandConfig, load_config
+from ..hints import flag_hint
 
 __all__ = ["StopWordSpotter", "Spot", "stop_phrases", "stop_word_in", "words_of", "whisper_prompt"]
 
@@ -180,8 +181,9 @@ class StopWordSpotter:
                                           max_length=len(prompt) + self.max_new_tokens,
                                           return_no_speech_prob=True, suppress_blank=True)[0]
         except Exception as exc:  # CTranslate2 errors: one line, what to do
+            hint = flag_hint("--text", ", or use --text")
             raise TranscriptionError(f"stop-word check failed ({type(exc).__name__}: {exc}): "
-                                     f"restart listening, or use --text") from exc
+                                     f"restart listening{hint}") from exc
         ids = [i for i in result.sequences_ids[0] if i < self._tokenizer.eot]
         text = self._tokenizer.decode(ids).strip()
         no_speech = float(getattr(result, "no_speech_prob", 0.0))
