@@ -25,7 +25,7 @@ def rules():
 
 
 def test_generator_is_bounded_deterministic_and_covers_every_category():
-    assert 1500 <= len(CASES) <= 6000
+    assert 1500 <= len(CASES) <= 8000
     assert [c.text for c in P.positional_cases()] == [c.text for c in CASES]
     assert [c.text for c in P.positional_cases(seed=1)] != [c.text for c in CASES]
     assert len({c.text for c in CASES}) == len(CASES)

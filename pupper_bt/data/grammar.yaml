@@ -366,7 +366,7 @@ lists:
   join_word:
     ",": comma
     ";": comma
-    ":": comma
+    ":": colon  # a comma, and a sentence boundary for small talk ("Here's the thing: sit")
     and: and
     plus: and
     also: and
@@ -419,6 +419,8 @@ lists:
     ".": sentence
     "?": question
 
+  sentence_mark: {".": sentence, "?": question, ":": colon}
+
   # How a first clause may be introduced ("Before you sit, wave.").
   lead_join: {next: then, then: then, before: before, before you: before, right before: before, after: then,
               after you: then, once you: then, first: then, first of all: then, to start: then,
@@ -426,10 +428,14 @@ lists:
 
   # --- the frame: politeness, greetings, the robot addressed -----------------------------------
   # The robot's name and ways to address it: only at the very start or end of an utterance.
+  # An address is [my] [adjective] noun [noun] ("my sweet little pupper", "pupper dear"): see the
+  # rule <address>. Nouns of address only: never a pet or a person someone else is.
   vocative: ["\U0001F436", "\U0001F415", "\U0001F43E", pupper, puppy, pup, doggy, doggo, doggie,
-             robot, robo, buddy, pal, mate, boy, girl,
-             friend, good boy, good girl, little guy, little one, my friend, sweetie, champ, fella,
-             little buddy, dude, mister, sir, pupper bot, my little pupper]
+             robot, robo, robot dog, robo dog, robodog, buddy, pal, mate, boy, girl,
+             friend, good boy, good girl, little guy, little one, sweetie, champ, fella,
+             dude, mister, sir, pupper bot, honey, hon, sweetheart, sweetie pie, cutie, cutie pie,
+             darling, dear, my friend, my little pupper, kiddo, kid, bud, buddy boy, partner, pumpkin, love, sunshine, bestie]
+  vocative_adjective: [little, good, sweet, big, old, dear, lovely, clever, cute, tiny, brave]
   greeting: [hello, hi, hey, howdy, hiya, greetings, good morning, good afternoon, good evening,
              hey there, hi there, hello there, yo, heya, morning, evening, afternoon, goodbye, bye,
              bye bye, see you, see ya, farewell, good night, goodnight, cheers]
@@ -483,6 +489,35 @@ lists:
            thank you very much, cheers, ta, much appreciated, i appreciate it,
            "\U0001F64F", "\U0001F60A", "\U0001F642", "\U0001F44D", "\u2764", "\U0001F44B"]
 
+  # The parts of the request frame (rule <request>).
+  modal: [can, could, would, will, wont, might, can not, cant, couldnt]
+  hedge: [possibly, maybe, perhaps, just, kindly, please, now, also, still]
+  thanks_word: [thank you, thanks, many thanks]
+
+  # --- small talk: a sentence of these words alone asks for nothing (intent chat) --------------
+  # Closed classes that cannot bear on motion: no verb, direction, count, negation, reference,
+  # connective, being, object, place, spatial word, speed, persistence or number may be added.
+  chat_interjection: [wow, yay, phew, ha, haha, hahaha, huh, hmm, hmmm, ah, aha, oh, ooh, oooh,
+                      aw, aww, awww, alrighty, gosh, golly, jeez, yikes, whew, ugh, hurray, hooray,
+                      yippee, wheee, oh boy, oh my, oh wow, omg,
+                      goodness, my goodness, bravo, yep]
+  chat_praise: [clever, smart, great, amazing, fantastic, neat, cute, adorable, nice, awesome, super,
+                best, good, funny, silly, lovely, wonderful, brilliant, proud, happy, tired,
+                excellent, perfect, beautiful, pretty, fun, fine, glad, impressive, incredible,
+                terrific, marvelous, marvellous, splendid, fabulous, gorgeous, sleepy, bored,
+                excited, weird, crazy, hilarious, delightful, thrilled, well done, good job,
+                nice job, great job, good work, great work, nice work, job, work, weather, day,
+                so much fun, the greatest, a star, a genius,
+                a champ, a natural, a pro, interesting, cozy, warm, cold, lucky]
+  chat_function: [i, im, i am, you, youre, you are, we, were, its, it, that, thats, this, is, are, was,
+                  been, be, am, so, very, really, such, a, an, the, ever, too, just, quite, pretty,
+                  kind of, sort of, totally, truly, absolutely, definitely, indeed, sure,
+                  i think, i guess, i bet, i know, i love, arent, isnt]
+  chat_marker: [anyway, anyways, honestly, basically, by the way, btw, well, so anyway, okay so,
+                let me think, let me see, you know, i mean it, seriously, oh well, oh dear, in any case, whatever, sure thing]
+  chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately,
+              for today, for now, for the day, for tonight]
+
   # --- references, corrections, refusals --------------------------------------------------------
   again: [again, one more time, once more, once again, one more, another time, same again,
           encore, do it again, do that again, do this again, repeat, repeat it, repeat that,
@@ -519,11 +554,19 @@ rules:
   count: "({number:count} [<times>] | ({count_word:count} | {count_homophone:count}) <times> | {count_adverb:count}) [in a row]"
   times: "{times_unit}"
   steps: "(({number:count} | {count_word:count} | {count_homophone:count}) {step_unit:default} | {one_step:default})"
+  chat_word: "({chat_function} | <chat_content>)"
+  chat_content: "({chat_interjection} | {chat_praise} | {chat_marker} | {chat_time})"
   motion_amount: "(<count> | <steps> | {amount})"
   tail: "({manner} | {amount} | for me | now | right now | right away | please | {instead} | too | as well | again | at once | in a row | one more time)"
   clause_tail: "[<tail> [<tail>]]"
-  polite: "{polite} [,] [{polite} [,]]"
-  lead: "({greeting} | {vocative} | {opener}) [, | . | ? | :]"
+  polite: "({polite} | <request>) [,] [({polite} | <request>) [,]]"
+  lead: "({greeting} | <address> | {opener} | {chat_interjection} | {chat_marker} | <preface>) [, | . | ? | :]"
+  address: "[{vocative_adjective} [{vocative_adjective}]] {vocative} [{vocative}]"
+  # Said before a request, built from parts: "sorry to bother you, but", "if it's okay with you".
+  preface: "((sorry | so sorry) [to (bother | interrupt | trouble) you] | excuse me | pardon me | {thanks_word} in advance | if ((its | it is | thats | that is) (okay | ok | alright | all right | fine) | you (dont | do not) mind) [with you] [by you]) [[,] but]"
+  # The request frame: [please] modal you [please] [hedges], "may i ask you to", "i'd appreciate it
+  # if you" (a past-tense clause follows: the verb lists hold the past forms).
+  request: "([please] {modal} (you | u) | (may | can | could | might) i ask you to | (id | i would | i d) (appreciate it | be grateful | be so grateful | love it | like it) if you [would | could] | it would be (great | nice | lovely | wonderful) if you [would | could] | (any chance | is there any chance) you (could | can | would)) [please] [{hedge} [{hedge}]]"
 
 intents:
   # A motion clause has a verb, a direction, a count and a manner: NO target slot.
@@ -545,7 +588,7 @@ intents:
     - "{posture:commands} [<count>]"
     - "(go | come on and) {posture:commands}"
   gesture:
-    - "{gesture:commands} [(to | at) {recipient}] [<count>]"
+    - "{gesture:commands} [(to | at | for) {recipient}] [<count>]"
     - "{gesture:commands} {recipient} [<count>]"
     - "[(give | show) [me | us | them | everyone]] ({count_word:count} | {number:count}) {gesture:commands}"
   stop:
@@ -580,12 +623,19 @@ intents:
     - "{negation} ({move_verb} | {walk_verb} | {turn_verb}) [anywhere | at all]"
     - "{negation} do anything"
   greet:
-    - "{greeting} [{vocative}]"
+    - "{greeting} [<address>]"
+  # Small talk said as its own sentence ("Wow, you're so clever."): asks for nothing. Only words of
+  # the closed chat lists; grammar_plan.py refuses one that is not its own sentence.
+  chat:
+    # At least one word of content: "that", "the", "it" alone are never small talk.
+    - "[{chat_function} [{chat_function} [{chat_function} [{chat_function}]]]] <chat_content> [[,] <chat_word> [[,] <chat_word> [[,] <chat_word> [[,] <chat_word> [[,] <chat_word> [[,] <chat_word> [[,] <chat_word>]]]]]]]"
   unsupported:
     - "[do | perform | try | show me] [a | an | some | the | your] {trick} [<count>]"
 
 utterance:
   start: "[,] [<lead> [<lead> [<lead>]]] [{lead_join:join} [,]]"
   clause: "[<polite>] [{negation:neg}] <body> <clause_tail>"
-  join: "[{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]]"
-  end: "[[,] {closer} [[,] {closer}]] [[,] {vocative}] [{closer}] [. | ?] [. | ?]"
+  # After a sentence mark a new sentence may open as an utterance does ("That was great. Alright,
+  # turn left."): an interjection, a marker, an address, a preface.
+  join: "([{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]] | {sentence_mark:join} <lead> [<lead>] [{lead_join:join} [,]])"
+  end: "[[,] {closer} [[,] {closer}]] [[,] <address>] [{closer}] [. | ?] [. | ?]"

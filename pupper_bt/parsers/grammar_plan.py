@@ -20,6 +20,7 @@ meaning of each intent of ``grammar.yaml``:
 - joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
   ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
   sentence's steps; ``or`` offers a choice (refused) unless a negation carries over it;
+- ``chat`` (small talk) asks for nothing, and does not read unless it is its own sentence;
 - ``greet`` waves only when nothing else was asked; ``unsupported`` refuses the whole request.
 
 This reader is deliberately separate from the rule reader (:mod:`.rules`): the reading is verified
@@ -43,12 +44,14 @@ __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReade
 COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
                              "configured"})
 _SENTENCE = frozenset({"sentence", "question"})
+_CHAT_BOUNDARY = _SENTENCE | {"colon"}  # where small talk may start and end: its own sentence
 
 
 @dataclass(frozen=True)
 class GrammarPlan:
     """The commands a derivation asks for, or why it asks for none (``refusal``): "unsupported",
-    "ambiguous", "cancelled", "negated" or "nothing"."""
+    "ambiguous", "chat" (small talk not said as its own sentence), "cancelled", "negated" or
+    "nothing"."""
 
     commands: tuple[str, ...]
     refusal: str | None = None
@@ -106,12 +109,18 @@ def _as_commands(value) -> tuple[str, ...]:
 def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     """The plan one derivation asks for (commands in order, counts expanded up to ``limit``)."""
     steps: list[_Step] = []
-    flags = dict.fromkeys(("negated", "cancelled", "greet", "unsupported", "ambiguous"), False)
+    flags = dict.fromkeys(("negated", "cancelled", "greet", "unsupported", "ambiguous", "chat"),
+                          False)
     start, held, chain = 0, None, None
     last: _Step | None = None
     undone: tuple[int | None, _Step] | None = None
     lead, negated_before, going_on = 1, False, False
-    for position, clause in enumerate(_clauses(emissions)):
+    clauses = _clauses(emissions)
+    for position, clause in enumerate(clauses):
+        if clause.kind == "chat" and not _own_sentence(clauses, position):
+            flags["chat"] = True  # "sit, you're so clever": small talk inside a request
+            continue
+        clause.joins = ["comma" if j == "colon" else j for j in clause.joins]
         if position and not clause.joins and clause.has("neg") and clause.last("neg") != "instead":
             flags["ambiguous"] = True  # "walk back never 2 steps": a negation needs a boundary
             continue
@@ -161,6 +170,8 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             else:
                 steps.append(step)
             last = step
+        elif kind == "chat":
+            pass  # small talk, its own sentence: nothing to do
         elif kind == "greet":
             flags["greet"] = True
         elif kind == "unsupported":
@@ -205,6 +216,8 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         return GrammarPlan((), "unsupported")
     if flags["ambiguous"]:
         return GrammarPlan((), "ambiguous")
+    if flags["chat"]:
+        return GrammarPlan((), "chat")
     commands = tuple(c for step in steps for c in step.expand()[:limit])[:limit]
     if not commands and flags["greet"]:
         commands = ("WAVE",)
@@ -216,6 +229,16 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     return GrammarPlan((), "nothing")
 
 
+def _own_sentence(clauses: list[_Clause], position: int) -> bool:
+    """A chat clause is its own sentence: only sentence marks before it (or the utterance start)
+    and a sentence mark before the next clause (or the utterance end)."""
+    joins = clauses[position].joins
+    if not all(j in _CHAT_BOUNDARY for j in joins) or position and not joins:
+        return False
+    following = clauses[position + 1:position + 2]
+    return not following or any(j in _CHAT_BOUNDARY for j in following[0].joins)
+
+
 def _recount(step: _Step, count: int) -> None:
     step.mult, step.repeat, step.extra = 1, count, 0
 
@@ -224,6 +247,7 @@ def _recount(step: _Step, count: int) -> None:
 REFUSAL_REASONS = {
     "unsupported": "asks for something the robot cannot do",
     "ambiguous": "has a negation or a reference that leaves it open ('never halt', 'do that again')",
+    "chat": "has small talk inside a request (say it as a sentence of its own)",
     "cancelled": "is cancelled", "negated": "leaves nothing to do", "nothing": "asks for nothing"}
 
 

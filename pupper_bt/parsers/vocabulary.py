@@ -282,6 +282,7 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | right there | left paw | right paw | left hand | right hand | left leg | right leg"
      " | left foot | right foot | left arm | right arm | front paw | at once | at a time"
      " | one at a time | step by step | come on | thank you | thanks | good boy | good girl"
+     " | thank you in advance | thanks in advance"
      " | good dog | good job | wait a second | wait a minute | just a second | just a minute"
      " | hold on | hold on a second | one second | a little | a little bit | a bit | a tad"
      " | little | bit | for me | now | that one"),

@@ -21,6 +21,9 @@ slot of every clause shape and between clauses, where no production of the gramm
 - ``rare_typo``: rare real English words one or two edits from a known word, next to a command or
   in its place ("trot forward fatally": no speller may correct a real word);
 - ``unknown_word``: words nobody taught the parser, in every slot;
+- ``chat_inside``: small talk (the grammar's ``chat_*`` lists) inside or next to a command clause
+  with no sentence mark between ("walk, so clever, forward", "turn left you are great"): small
+  talk derives only as a sentence of its own;
 - ``issue_table``: the requests issue 16 measured, verbatim.
 
 The invariant for every case: the reading is never a *verified* plan that moves the robot
@@ -49,7 +52,7 @@ MOVING = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT", 
 
 CATEGORIES = ("issue_table", "target", "target_vocative", "recipient_on_motion", "vocative_inside",
               "word_inside", "address_other", "gesture_by_motion", "negated_reference", "stairs",
-              "speed_persistence", "newline_quote", "rare_typo", "unknown_word")
+              "speed_persistence", "newline_quote", "rare_typo", "unknown_word", "chat_inside")
 
 # A clause as slots: (verb, direction, count). Each is verified motion or posture on its own (a
 # test checks it), so in an attack only the inserted words are outside the grammar.
@@ -197,6 +200,17 @@ def _insert(base: tuple[str, str, str], slot: int, words: str, inv: Inventory,
 _COMMAND_ROLES = ("motion_verb", "turn_verb", "posture", "gesture", "act_motion", "stop")
 
 
+def _chat_phrases(inv: Inventory) -> list[str]:
+    """Small talk from the grammar's chat lists, minus what a frame may say next to a clause on
+    its own ("ok, sit", "sit, too": openers, closers, tails, hedges are positions, not chat)."""
+    from .inventory import grammar_lists
+    lists = grammar_lists()
+    floating = {p for name in ("opener", "closer", "polite", "hedge", "manner", "amount", "greeting")
+                for p in lists.get(name, ())} | set(_FLOATING)
+    chat = {p for name, phrases in lists.items() if name.startswith("chat_") for p in phrases}
+    return sorted(chat - floating - {"too", "just", "so", "now"})
+
+
 def _derives_whole(tokens: list[str], inv: Inventory) -> bool:
     """True when an inserted "prep X" is itself a known phrase ("for me" closes a request) or a
     connective before a command ("after" + "waving" is a reordered clause, not a target)."""
@@ -324,6 +338,20 @@ def positional_cases(seed: int = SEED) -> list[Case]:
             for frame in rng.sample(("{}", "please {}", "{} please", "pupper, {}", "now {}",
                                      "{}, then sit", "could you {}", "carefully {}"), 2):
                 add(frame.format(shape.format(n=n)), "stairs")
+    from .inventory import grammar_lists
+    leads = {p for name in ("chat_interjection", "chat_marker") for p in grammar_lists().get(name, ())}
+    for chat in _chat_phrases(inv):
+        base = rng.choice(BASES)
+        lead = chat in leads  # "wow, sit" is an interjection leading in: only inside a clause
+        slot = rng.choice(((1, 2, 3) if lead else (1, 2, 3, 0, 4)) if base[2] else
+                          ((1, 2) if lead else (1, 2, 0, 4)))
+        words = rng.choice((chat, f", {chat},", f"so {chat}", f"{chat} and"))
+        if slot == 0:
+            words = words.strip(",") + rng.choice((" ", ", ", " and "))
+        elif slot == 4:
+            words = rng.choice((" ", ", ", " and ")) + words.strip(",")
+        text = _insert(base, slot, words.strip(), inv)
+        add(text and re.sub(r"\s+,", ",", text), "chat_inside")
     for phrase in SPEED:
         for base in rng.sample(BASES, 3):
             slot = rng.choice((0, 4, 4, 2))
