@@ -286,3 +286,49 @@ def test_derivations_that_ask_for_different_plans_are_not_verified():
     parser._grammar = GrammarReader(automaton, grammar.words())  # the rule parser on this grammar
     result = parser.parse("sit")
     assert result.names == ["STOP"] and not result.verified and "more than one way" in result.reason
+
+
+def test_small_talk_is_its_own_sentence_and_asks_for_nothing():
+    """Issue 16: a sentence of chat words only (the grammar's chat_* lists) asks for nothing, and
+    derives only as a sentence of its own: never inside or next to a command clause."""
+    for text, plan in (("Wow, you're so clever. Can you stand up now?", ["STAND"]),
+                       ("That was great. Alright, turn left.", ["TURN_LEFT"]),
+                       ("Nice weather today, huh? Anyway, turn right.", ["TURN_RIGHT"]),
+                       ("Sit. You are so clever!", ["SIT"]),
+                       ("You are great: sit.", ["SIT"])):
+        r = PARSER.parse(text)
+        assert r.verified and r.names == plan, (text, r.names, r.reason)
+    only_chat = PARSER.parse("That was great!")
+    assert only_chat.names == ["STOP"] and only_chat.refused
+    for text in ("Sit, you are so clever.", "You are so clever, sit.", "walk so great forward",
+                 "walk forward and so great", "turn left you are great", "so great and sit"):
+        r = PARSER.parse(text)
+        assert not r.verified and r.names == ["STOP"], (text, r.names)
+
+
+def test_politeness_is_composed_from_parts():
+    """A preface, a modal with hedges, "i'd appreciate it if you" + a past form, "would you
+    mind" + a gerund (the forms section), "be a <address> and": frames nobody listed whole."""
+    for text, plan in (("Sorry to bother you, but could you possibly just turn right?", ["TURN_RIGHT"]),
+                       ("I'd appreciate it if you stood up.", ["STAND"]),
+                       ("Would you mind stepping backward?", ["MOVE_BACKWARD"]),
+                       ("May I ask you to wave?", ["WAVE"]),
+                       ("If it's okay with you, please sit.", ["SIT"]),
+                       ("Thank you in advance, please stand.", ["STAND"]),
+                       ("Could you be a sweetheart and sit down?", ["SIT"])):
+        r = PARSER.parse(text)
+        assert r.verified and r.names == plan, (text, r.names, r.reason)
+
+
+def test_an_address_is_adjective_noun_at_the_ends_only():
+    for text, plan in (("Honey, turn left please.", ["TURN_LEFT"]),
+                       ("Hey cutie pie, turn right.", ["TURN_RIGHT"]),
+                       ("Wave for grandma, sweetheart.", ["WAVE"]),
+                       ("Little robot, stop right there.", ["STOP"]),
+                       ("Pupper dear, stand up.", ["STAND"])):
+        r = PARSER.parse(text)
+        assert r.verified and r.names == plan, (text, r.names, r.reason)
+    for text in ("turn, sweet little robot, left", "walk forward to the sweetheart",
+                 "my buddy, walk forward"):
+        r = PARSER.parse(text)
+        assert not (r.verified and r.names != ["STOP"]), (text, r.names)

@@ -14,6 +14,38 @@
 # Never add a target to a motion: "walk forward to/at/on/over X" must not derive for any X.
 format: pupper_bt.grammar/1
 
+# The other forms of command verbs, in one place: each phrase of the lists named here that starts
+# with a verb gets the same phrase with the verb's gerund and past form, with the same value
+# ("sit down" -> "sitting down", "sat down"; "back up" -> "backing up", "backed up"), for the frames
+# that need them ("would you mind stepping back", "i'd appreciate it if you stood up").
+forms:
+  lists: [walk_verb, move_verb, turn_verb, motion_phrase, posture, gesture, stop]
+  verbs:
+    sit: [sitting, sat]
+    stand: [standing, stood]
+    turn: [turning, turned]
+    step: [stepping, stepped]
+    walk: [walking, walked]
+    wave: [waving, waved]
+    back: [backing, backed]
+    move: [moving, moved]
+    march: [marching, marched]
+    trot: [trotting, trotted]
+    pivot: [pivoting, pivoted]
+    rotate: [rotating, rotated]
+    spin: [spinning, spun]
+    take: [taking, took]
+    make: [making, made]
+    do: [doing, did]
+    get: [getting, got]
+    stop: [stopping, stopped]
+    halt: [halting, halted]
+    say: [saying, said]
+    give: [giving, gave]
+    greet: [greeting, greeted]
+    rise: [rising, rose]
+    hang: [hanging, hung]
+
 lists:
   # --- what moves the robot: phrase -> the commands it means --------------------------------
   # Verbs of walking: forward unless a direction follows ("walk back").
@@ -563,10 +595,10 @@ rules:
   lead: "({greeting} | <address> | {opener} | {chat_interjection} | {chat_marker} | <preface>) [, | . | ? | :]"
   address: "[{vocative_adjective} [{vocative_adjective}]] {vocative} [{vocative}]"
   # Said before a request, built from parts: "sorry to bother you, but", "if it's okay with you".
-  preface: "((sorry | so sorry) [to (bother | interrupt | trouble) you] | excuse me | pardon me | {thanks_word} in advance | if ((its | it is | thats | that is) (okay | ok | alright | all right | fine) | you (dont | do not) mind) [with you] [by you]) [[,] but]"
+  preface: "((sorry | so sorry) [to (bother | interrupt | trouble) [you]] | excuse me | pardon me | {thanks_word} in advance | if ((its | it is | thats | that is) (okay | ok | alright | all right | fine) | you (dont | do not) mind) [with you] [by you] | if (you would | youd | you could) be so kind) [[,] but]"
   # The request frame: [please] modal you [please] [hedges], "may i ask you to", "i'd appreciate it
   # if you" (a past-tense clause follows: the verb lists hold the past forms).
-  request: "([please] {modal} (you | u) | (may | can | could | might) i ask you to | (id | i would | i d) (appreciate it | be grateful | be so grateful | love it | like it) if you [would | could] | it would be (great | nice | lovely | wonderful) if you [would | could] | (any chance | is there any chance) you (could | can | would)) [please] [{hedge} [{hedge}]]"
+  request: "([please] {modal} (you | u) | (may | can | could | might) i ask you to | (id | i would | i d) (appreciate it | be grateful | be so grateful | love it | like it) if (you [would | could] | youd) | it would be (great | nice | lovely | wonderful) if (you [would | could] | youd) | [{modal} (you | u)] be [a | an | my] [{vocative_adjective}] {vocative} and | (any chance | is there any chance) you (could | can | would)) [please] [{hedge} [{hedge}]]"
 
 intents:
   # A motion clause has a verb, a direction, a count and a manner: NO target slot.
@@ -638,4 +670,4 @@ utterance:
   # After a sentence mark a new sentence may open as an utterance does ("That was great. Alright,
   # turn left."): an interjection, a marker, an address, a preface.
   join: "([{join_word:join} [{join_word:join} [{join_word:join} [{join_word:join}]]]] | {sentence_mark:join} <lead> [<lead>] [{lead_join:join} [,]])"
-  end: "[[,] {closer} [[,] {closer}]] [[,] <address>] [{closer}] [. | ?] [. | ?]"
+  end: "[[,] {closer} [[,] [and] {closer}]] [[,] <address>] [{closer}] [. | ?] [. | ?]"

@@ -13,6 +13,7 @@ value is emitted under the slot's name). Words are normalised as the rule parser
 
 The file's sections (see the file itself for the meaning of each list and intent):
 
+- ``forms``: a verb's gerund and past forms, added to the phrases of the lists it names.
 - ``lists``: name -> list of phrases, or mapping phrase -> value (a command name, a list of
   command names, a number, or a word). A list given as ``{filled_at_load: why}`` is supplied by
   the caller: the phrases of commands a config adds, the tricks the vocabulary knows.
@@ -239,7 +240,7 @@ def load_grammar(path: str | Path | None = None, *, text: str | None = None) -> 
     data = _yaml_load(text, source)
     if not isinstance(data, Mapping) or data.get("format") != FORMAT:
         raise GrammarError(f"{source}: the first key must be 'format: {FORMAT}'")
-    unknown = set(data) - {"format", "lists", "rules", "intents", "utterance"}
+    unknown = set(data) - {"format", "forms", "lists", "rules", "intents", "utterance"}
     if unknown:
         raise GrammarError(f"{source}: unknown section(s) {sorted(unknown)}")
     lists: dict[str, dict[tuple[str, ...], Value]] = {}
@@ -248,6 +249,7 @@ def load_grammar(path: str | Path | None = None, *, text: str | None = None) -> 
             lists[name] = {}
         else:
             lists[name] = _phrases(name, spec, source)
+    _add_forms(lists, data.get("forms"), source)
     if NUMBER_LIST in lists:
         raise GrammarError(f"{source}: {NUMBER_LIST!r} is the built-in list of digits")
     rules = {name: _parse(t, source, f"rule {name!r}")
@@ -257,6 +259,24 @@ def load_grammar(path: str | Path | None = None, *, text: str | None = None) -> 
     grammar = Grammar(lists=lists, rules=rules, intents=intents, source=source)
     check(grammar, declared_lists=set(lists))
     return grammar
+
+
+def _add_forms(lists: dict[str, dict[tuple[str, ...], Value]], forms: object, source: str) -> None:
+    """The ``forms`` section: each phrase of the named lists that starts with a verb gets the
+    verb's other forms, with the same value; a phrase a list already has keeps its own value."""
+    if forms is None:
+        return
+    if not isinstance(forms, Mapping) or set(forms) != {"lists", "verbs"}:
+        raise GrammarError(f"{source}: 'forms' must have 'lists' and 'verbs'")
+    verbs = {normalise_word(str(v)): [normalise_word(str(f)) for f in fs]
+             for v, fs in (forms["verbs"] or {}).items()}
+    for name in forms["lists"] or ():
+        if name not in lists:
+            raise GrammarError(f"{source}: 'forms' names no list {name!r}")
+        phrases = lists[name]
+        for phrase, value in list(phrases.items()):
+            for form in verbs.get(phrase[0], ()):
+                phrases.setdefault((form, *phrase[1:]), value)
 
 
 def _as_list(templates: object) -> list[str]:

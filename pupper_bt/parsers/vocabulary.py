@@ -276,7 +276,8 @@ _TABLE: tuple[tuple[str, object, str], ...] = (
      " | make sure to | make sure you | be sure to | remember to | dont forget to"
      " | do not forget to | show me | let me see you | i want to see you | if you dont mind"
      " | if you wouldnt mind | do you think you could | do you think you can | could i get you to"
-     " | can i get you to | can i ask you to | could i ask you to | is it okay if you"
+     " | can i get you to | can i ask you to | could i ask you to | may i ask you to"
+     " | might i ask you to | is it okay if you"
      " | is it ok if you | i was wondering if you could | would it be possible for you to"),
     (SKIP, None, "right now | right away | all right | thats right | youre right | right here"
      " | right there | left paw | right paw | left hand | right hand | left leg | right leg"
