@@ -614,15 +614,17 @@ intents:
     - "{turn_verb} {turn_direction:commands} [<count>] [{manner}]"
     - "{turn_verb} <count> {turn_direction:commands} [{manner}]"
     - "[make | take | do] ({count_word:count} | {number:count}) {turn_noun:commands}"
+    - "[make | take | do] ({count_word:count} | {number:count}) (turns | quarter turns) {turn_direction:commands}"
   direction:
     - "{bare_direction:commands} [<count>]"
+    - "({count_word:count} | {number:count}) [more] {bare_direction:commands}"
   posture:
     - "{posture:commands} [<count>]"
     - "(go | come on and) {posture:commands}"
   gesture:
     - "{gesture:commands} [(to | at | for) {recipient}] [<count>]"
     - "{gesture:commands} {recipient} [<count>]"
-    - "[(give | show) [me | us | them | everyone]] ({count_word:count} | {number:count}) {gesture:commands}"
+    - "[(give | show) [me | us | them | everyone] | do] ({count_word:count} | {number:count}) {gesture:commands}"
   stop:
     - "{stop:commands}"
     - "{stop:commands} {stop_ing} [{move_direction}]"
