@@ -667,7 +667,7 @@ intents:
     - "[do | perform | try | show me] [a | an | some | the | your] {trick} [<count>]"
 
 utterance:
-  start: "[,] [<lead> [<lead> [<lead>]]] [{lead_join:join} [,]]"
+  start: "[, | . | ?] [<lead> [<lead> [<lead>]]] [{lead_join:join} [,]]"
   clause: "[<polite>] [{negation:neg}] <body> <clause_tail>"
   # After a sentence mark a new sentence may open as an utterance does ("That was great. Alright,
   # turn left."): an interjection, a marker, an address, a preface.
