@@ -19,6 +19,7 @@ from typing import Any, Callable, TextIO
 
 from .commands import CommandConfig
 from .errors import InputError
+from .hints import flag_hint
 from .sanitize import Plan
 
 __all__ = ["Supervisor", "plan_summary", "check_real_run", "real_robot_only", "NOT_INTERACTIVE",
@@ -28,10 +29,10 @@ log = logging.getLogger("pupper_bt")
 
 NOT_INTERACTIVE = ("the real robot runs only with a person at the terminal to confirm each plan "
                    "(stdin is not a terminal): run it interactively")
-NO_SHORTCUT = ("--allow-unverified is not accepted on the real robot: a person confirms every "
-               "plan there")
+NO_SHORTCUT = ("unverified plans are never run without asking on the real robot: a person "
+               "confirms every plan there")
 NO_LISTENING = ("listening is not available on the real robot yet: a person confirms every plan "
-                "there; use --record SECONDS or --text")
+                "there; say one command at a time")
 #: The turn's ``extra`` key the answer is recorded under ("yes" / "no").
 SUPERVISED_KEY = "supervised"
 
@@ -105,8 +106,9 @@ def real_robot_only(*, backend: str, emergency_stop: bool, config_path: Any = No
 
     try:
         if backend != "pupper-v3":
-            raise InputError("--emergency-stop needs --backend pupper-v3 (the simulators have no "
-                             "e-stop: use --text stop)")
+            raise InputError(flag_hint("--emergency-stop", "--emergency-stop needs --backend "
+                                       "pupper-v3 (the simulators have no e-stop: say stop)",
+                                       "an emergency stop needs the real robot (pupper-v3)"))
         if not emergency_stop:
             raise InputError(NO_LISTENING)
         robot = make_backend("pupper-v3", clock=MonotonicClock(), config=load_config(config_path))

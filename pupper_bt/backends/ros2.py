@@ -22,6 +22,7 @@ from typing import Any
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
 from ..errors import BackendError
+from ..hints import flag_hint
 from ..kinematics import IGNORED_SITTING_MESSAGE
 from ..ros2.bridge import PupperBridge
 from ..ros2.runtime import CMD_VEL_TOPIC, HIGH_LEVEL_TOPIC, normalise_namespace
@@ -137,7 +138,8 @@ class Ros2Backend(BaseBackend):
         if state is None:
             return Progress(ActionState.FAILED, (
                 f"no simulator state on pupper/sim_state: nothing confirms {command} happened "
-                "(start `python -m pupper_bt.sim`; a real Pupper v3 is --backend pupper-v3)"))
+                "(start `python -m pupper_bt.sim`"
+                + flag_hint("--backend", "; a real Pupper v3 is --backend pupper-v3", "") + ")"))
         before = self._baseline or {}
         if spec.kind == "high_level":
             if state.get("unknown_high_level", 0) > before.get("unknown_high_level", 0):

@@ -404,7 +404,8 @@ class Listener:
         if turn is not None:
             timing["stale_plan"] = turn.plan.names
         self._record(text=heard, commands=[], status="STALE", voice=timing, transcript=t, reason=(
-            f"stale: its plan was not ready {age_s:.1f} s after it was said (--max-command-age {limit:g} s): say it again"))
+            f"stale: its plan was not ready {age_s:.1f} s after it was said (the maximum command age is "
+            f"{limit:g} s): say it again"))
         what = '"' + heard + '"' if heard else "the last command"
         self._status(f"dropped {what}: not decided within {limit:g} s; say it again")
 
