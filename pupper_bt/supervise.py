@@ -89,7 +89,8 @@ class Supervisor:
 def check_real_run(*, allow_unverified: bool, interactive: bool) -> None:
     """InputError (one line) unless a person can supervise this run; before anything connects."""
     if allow_unverified:
-        raise InputError(NO_SHORTCUT)
+        raise InputError(flag_hint("--allow-unverified", "--allow-unverified is not accepted on the "
+                                   "real robot: a person confirms every plan there", NO_SHORTCUT))
     if not interactive:
         raise InputError(NOT_INTERACTIVE)
 
