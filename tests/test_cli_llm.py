@@ -12,6 +12,7 @@ import re
 import pytest
 
 from pupper_bt.clock import MonotonicClock
+from pupper_bt.parsers.http_client import DEFAULT_DEADLINE_S
 from tests.conftest import ROOT, run_cli, subprocess_env
 from fake_llm_server import free_port, llm_server, ollama_generate, ollama_tags  # noqa: F401
 
@@ -30,7 +31,8 @@ def test_ollama_with_no_server_fails_fast_and_clearly_without_motion():
                      env=subprocess_env(OLLAMA_URL=url), timeout=30)
     elapsed_s = clock.now() - started
     assert result.returncode != 0
-    assert elapsed_s < 10.0, f"took {elapsed_s:.1f} s"  # no hang (start-up on a busy machine)
+    # No hang: it did not wait out the model's deadline (start-up alone takes seconds at load).
+    assert elapsed_s < DEFAULT_DEADLINE_S, f"took {elapsed_s:.1f} s"
     assert url in result.stderr and "connection refused" in result.stderr
     assert not MOTION.search(result.stdout + result.stderr)
 

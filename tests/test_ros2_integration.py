@@ -75,7 +75,9 @@ class Proc:
     def stderr(self) -> str:
         return "".join(self._stderr)
 
-    def wait_line(self, predicate, timeout_s: float = 15.0) -> tuple[float, str]:
+    def wait_line(self, predicate, timeout_s: float = 60.0) -> tuple[float, str]:
+        """The first line from now on that matches; ``timeout_s`` only bounds a hang (an rclpy
+        process takes seconds to start on a loaded 2-core machine, and no test claims a time)."""
         deadline = CLOCK.now() + timeout_s
         while True:
             remaining = deadline - CLOCK.now()
@@ -102,7 +104,7 @@ class Proc:
         if self.popen.poll() is None:
             self.popen.send_signal(signal.SIGINT)
             try:
-                self.popen.wait(timeout=5)
+                self.popen.wait(timeout=30)   # a clean exit (130) can take seconds under load
             except subprocess.TimeoutExpired:
                 self.popen.kill()
                 self.popen.wait(timeout=5)
@@ -144,7 +146,7 @@ class Probe(Proc):
                 out.append(data)
         return out
 
-    def wait_state(self, predicate, timeout_s: float = 10.0) -> dict:
+    def wait_state(self, predicate, timeout_s: float = 30.0) -> dict:
         """The first state message (from now on) for which ``predicate(state)`` holds."""
         def match(line: str) -> bool:
             data = json.loads(line)
@@ -305,11 +307,11 @@ def long_forward_config(tmp_path: Path) -> Path:
 def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_by_staleness(ros, tmp_path):
     _, probe = ros.up()
     drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
-    probe.wait_state(lambda s: s["linear_x_mps"] > 0.0, timeout_s=15)
+    probe.wait_state(lambda s: s["linear_x_mps"] > 0.0, timeout_s=60)
     probe.wait_state(lambda s: s["x_m"] > 0.05)  # well into the motion
     drive.popen.kill()
     drive.popen.wait(timeout=5)
-    zero = probe.wait_state(lambda s: s["linear_x_mps"] == 0.0, timeout_s=5)["state"]
+    zero = probe.wait_state(lambda s: s["linear_x_mps"] == 0.0, timeout_s=30)["state"]
     assert not zero["stopped"]  # no STOP came: the staleness rule did it
     # In the simulator's own account (not a wall-clock latency, which bench/bench_ros2.py and
     # bench/bench_signals.py measure): the walk lasted until 0.5 s after the last Twist, which
@@ -325,14 +327,14 @@ def test_sigkill_of_the_bridge_mid_motion_zeroes_the_sim_by_staleness(ros, tmp_p
 def test_interrupting_the_bridge_gets_zero_and_stop_to_the_sim_before_it_exits(ros, tmp_path, signum):
     sim, probe = ros.up()
     drive = ros.cli("move forward", "--config", str(long_forward_config(tmp_path)))
-    probe.wait_state(lambda s: s["x_m"] > 0.05, timeout_s=15)
+    probe.wait_state(lambda s: s["x_m"] > 0.05, timeout_s=60)
     drive.popen.send_signal(signum)
     code = drive.popen.wait(timeout=10)
     assert code == 130, drive.stderr
     # Before it exited, it sent the zero Twist and STOP (latched). The two topics are not
     # ordered with respect to each other: STOP may land before the zero Twist. How soon after
     # the signal is a latency, measured in bench/bench_signals.py, not asserted here.
-    state = probe.wait_state(lambda s: s["stopped"] and s["last_twist"] == [0.0, 0.0], timeout_s=5)["state"]
+    state = probe.wait_state(lambda s: s["stopped"] and s["last_twist"] == [0.0, 0.0], timeout_s=30)["state"]
     assert state["linear_x_mps"] == 0.0 and state["state"] == "STOP"
     walk = [seg for seg in state["segments"] if seg["kind"] == "motion"][-1]
     assert walk["end_s"] - walk["start_s"] < 3.0        # cut short of the 3 s the plan asked for

@@ -74,13 +74,13 @@ def cli(env, *extra: str) -> Proc:
 @pytest.mark.parametrize("run", range(3))
 def test_a_signal_burst_mid_plan_stops_the_robot_and_exits_130(env, sim, run):
     bridge = cli(env)
-    sim.wait_line(moving, timeout_s=20)
+    sim.wait_line(moving, timeout_s=60)
     fire(bridge.popen)
     code, result, _ = finish(bridge)
     assert code == 130, bridge.stderr           # not -6 (SIGABRT), not killed by a late signal
     assert "terminate called" not in bridge.stderr and "Traceback" not in bridge.stderr
     assert result["status"] == "PREEMPTED" and result["signals"][0] in ("SIGINT", "SIGTERM", "SIGHUP")
-    sim.wait_line(lambda l: l.startswith("recv high_level") and l.endswith("data=STOP"), timeout_s=5)
+    sim.wait_line(lambda l: l.startswith("recv high_level") and l.endswith("data=STOP"), timeout_s=30)
     assert result["events"][-1] == "stop"
 
 
@@ -99,7 +99,7 @@ def test_a_simulator_that_vanishes_mid_plan_fails_the_command(env, how):
     try:
         sim.wait_line(lambda l: l.startswith("Pupper ROS2 simulator started."))
         bridge = cli(env)
-        sim.wait_line(moving, timeout_s=20)
+        sim.wait_line(moving, timeout_s=60)
         sim.popen.send_signal(how)
         sim.popen.wait(timeout=10)
         code, result, _ = finish(bridge)
