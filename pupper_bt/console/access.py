@@ -225,7 +225,9 @@ class Access:
         try:
             declared = int(length) if length is not None else 0
         except ValueError:
-            return await _error(400, "Content-Length is not a number", close=True)(scope, receive, send)
+            log.info("console: refused a Content-Length of %r", length[:40])
+            return await _error(400, "Content-Length must be a number of bytes", close=True)(
+                scope, receive, send)
         over = _error(413, f"{what} is over the limit of {limit} bytes: {hint}", close=True)
         if declared > limit:
             return await over(scope, receive, send)
@@ -234,6 +236,7 @@ class Access:
         except _Disconnected:
             return None
         except asyncio.TimeoutError:
+            log.info("console: a %s took over %g s to arrive", what, self.limits.body_timeout_s)
             return await _error(408, f"the {what} took over {self.limits.body_timeout_s:g} s to "
                                      "arrive: send it again", close=True)(scope, receive, send)
         if body is None:

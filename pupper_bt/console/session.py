@@ -288,8 +288,8 @@ class ConsoleSession:
         state = self._run
         if state is None:
             return
-        if self._stop.is_set():  # a STOP that came before the executive existed
-            self.robot.request_stop()
+        if self._stop.is_set():  # a STOP that came before the robot's run began (the
+            self.robot.request_stop()  # pipeline logs first): KarelPupper holds it from here
         now = self.clock.now()
         active = next((n for _, n in state["_ids"]
                        if isinstance(n, CommandAction) and n.status == Status.RUNNING), None)
