@@ -20,9 +20,9 @@ from __future__ import annotations
 import logging
 import signal
 import threading
-from typing import Any
+from typing import Any, Callable
 
-__all__ = ["StopSignals", "STOP_SIGNALS", "INTERRUPTED_EXIT_CODE"]
+__all__ = ["StopSignals", "STOP_SIGNALS", "INTERRUPTED_EXIT_CODE", "run_until_stopped"]
 
 log = logging.getLogger("pupper_bt")
 
@@ -108,6 +108,23 @@ class StopSignals:
 
     def __exit__(self, *exc: Any) -> None:
         self.restore()
+
+
+def run_until_stopped(body: Callable[[StopSignals], int], *, restore: bool) -> int:
+    """The entry point of a long-running process: ``body(signals)`` with the stop signals
+    installed; a Ctrl+C before ``body`` caught it is exit 130. ``restore`` (a caller that goes on,
+    e.g. a test) puts the old handlers back; otherwise further signals are ignored, so Python's
+    finalization is not killed by a late one."""
+    signals = StopSignals().install()
+    try:
+        return body(signals)
+    except KeyboardInterrupt:  # before the nodes existed
+        return INTERRUPTED_EXIT_CODE
+    finally:
+        if restore:
+            signals.restore()
+        else:
+            signals.ignore()
 
 
 def _name(signum: int) -> str:

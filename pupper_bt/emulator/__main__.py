@@ -15,8 +15,8 @@ from typing import Sequence
 from ..clock import MonotonicClock
 from ..errors import PupperError
 from ..ros2.runtime import init_context, shutdown_context
-from ..ros2.sim_node import strip_ros_args
-from ..signals import INTERRUPTED_EXIT_CODE, StopSignals
+from ..ros2.runtime import strip_ros_args
+from ..signals import INTERRUPTED_EXIT_CODE, StopSignals, run_until_stopped
 from .animation import load_animations
 from .node import EmulatorNodes
 from .profile import ANIMATIONS_DIR, load_profile
@@ -71,16 +71,7 @@ def build(args: argparse.Namespace, *, echo) -> EmulatorNodes:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(argv)
-    signals = StopSignals().install()
-    try:
-        return _run(args, signals)
-    except KeyboardInterrupt:  # before the nodes existed
-        return INTERRUPTED_EXIT_CODE
-    finally:
-        if argv is not None:
-            signals.restore()
-        else:
-            signals.ignore()  # exiting: finalization must not be killed by a late signal
+    return run_until_stopped(lambda signals: _run(args, signals), restore=argv is not None)
 
 
 def _run(args: argparse.Namespace, signals: StopSignals) -> int:

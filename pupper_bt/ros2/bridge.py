@@ -32,7 +32,7 @@ from .runtime import (
     normalise_namespace,
     reliable_qos,
     resolve_topic,
-    shutdown_context,
+    shutdown_context, stop_spinning,
 )
 
 __all__ = ["PupperBridge", "NO_LISTENER_MESSAGE"]
@@ -359,19 +359,10 @@ class PupperBridge:
                                 pub.topic_name, self._ack_timeout_s)
 
     def _teardown(self) -> None:
-        self._spinning.clear()
         thread, self._thread = self._thread, None
-        if thread is not None and thread is not threading.current_thread():
-            thread.join(timeout=2.0)
         try:
-            if self._executor is not None:
-                self._executor.shutdown(timeout_sec=1.0)
-            if self._node is not None:
-                self._node.destroy_node()
-        except Exception:
-            log.debug("ros2 bridge: teardown error", exc_info=True)
+            stop_spinning(spinning=self._spinning, thread=thread, executor=self._executor,
+                          node=self._node, context=self._context, who="ros2 bridge")
         finally:
-            self._executor = self._node = None
+            self._executor = self._node = self._context = None
             self._cmd_pub = self._hl_pub = None
-            shutdown_context(self._context)
-            self._context = None

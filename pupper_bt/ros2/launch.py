@@ -16,24 +16,11 @@ from typing import Sequence
 from ..clock import MonotonicClock
 from ..errors import PupperError
 from ..kinematics import KEEP_SEGMENTS, WAVE_S
-from ..signals import INTERRUPTED_EXIT_CODE, StopSignals
-from .runtime import init_context, shutdown_context
+from ..signals import INTERRUPTED_EXIT_CODE, StopSignals, run_until_stopped
+from .runtime import init_context, shutdown_context, strip_ros_args
 from .sim_node import PupperSim
 
-__all__ = ["main", "marker_main", "run_nodes", "strip_ros_args"]
-
-
-def strip_ros_args(argv: Sequence[str]) -> list[str]:
-    """``argv`` without ``--ros-args ... [--]`` (what ``ros2 run``/``ros2 launch`` append)."""
-    out, skipping = [], False
-    for arg in argv:
-        if arg == "--ros-args":
-            skipping = True
-        elif skipping and arg == "--":
-            skipping = False
-        elif not skipping:
-            out.append(arg)
-    return out
+__all__ = ["main", "marker_main", "run_nodes"]
 
 
 def _parse_args(argv: Sequence[str] | None, *, sim: bool, prog: str) -> argparse.Namespace:
@@ -93,17 +80,8 @@ def run_nodes(argv: Sequence[str] | None, *, sim: bool, marker: bool, prog: str)
     marker = marker and not getattr(args, "no_marker", False)
     # rclpy runs without signal handlers (see runtime.py): SIGINT, SIGTERM and SIGHUP end us as
     # Ctrl+C does, even if inherited ignored; later signals must not interrupt the shutdown.
-    signals = StopSignals().install()
-    try:
-        code = _run(args, signals, sim=sim, marker=marker)
-    except KeyboardInterrupt:  # before the nodes existed
-        return INTERRUPTED_EXIT_CODE
-    finally:
-        if argv is not None:
-            signals.restore()
-        else:
-            signals.ignore()  # exiting: finalization must not be killed by a late signal
-    return code
+    return run_until_stopped(lambda signals: _run(args, signals, sim=sim, marker=marker),
+                             restore=argv is not None)
 
 
 def _run(args: argparse.Namespace, signals: StopSignals, *, sim: bool, marker: bool) -> int:

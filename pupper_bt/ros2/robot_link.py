@@ -25,7 +25,7 @@ from ..clock import Clock, MonotonicClock
 from ..errors import BackendError
 from ..robot_profile import RobotProfile
 from .interfaces import controller_manager_srv
-from .runtime import import_rclpy, init_context, reliable_qos, shutdown_context
+from .runtime import import_rclpy, init_context, reliable_qos, shutdown_context, stop_spinning
 
 __all__ = ["RobotLink", "Pending", "Observation", "NOT_VISIBLE_MESSAGE", "ZERO_HOLD_S"]
 
@@ -331,19 +331,10 @@ class RobotLink:
             self._publishing_since = None
 
     def _teardown(self) -> None:
-        self._spinning.clear()
         thread, self._thread = self._thread, None
-        if thread is not None and thread is not threading.current_thread():
-            thread.join(timeout=2.0)
         try:
-            if self._executor is not None:
-                self._executor.shutdown(timeout_sec=1.0)
-            if self._node is not None:
-                self._node.destroy_node()
-        except Exception:
-            log.debug("pupper-v3: teardown error", exc_info=True)
+            stop_spinning(spinning=self._spinning, thread=thread, executor=self._executor,
+                          node=self._node, context=self._context, who="pupper-v3")
         finally:
-            self._executor = self._node = None
+            self._executor = self._node = self._context = None
             self._pubs, self._clients = {}, {}
-            shutdown_context(self._context)
-            self._context = None

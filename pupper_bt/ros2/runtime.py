@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import os
 import re
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +28,8 @@ __all__ = [
     "import_rclpy",
     "init_context",
     "shutdown_context",
+    "stop_spinning",
+    "strip_ros_args",
     "normalise_namespace",
     "resolve_topic",
     "reliable_qos",
@@ -108,6 +111,38 @@ def shutdown_context(context: Any) -> None:
             context.shutdown()
     except Exception:
         pass
+
+
+def stop_spinning(*, spinning: Any, thread: Any, executor: Any, node: Any, context: Any,
+                  who: str) -> None:
+    """End a node that spins in its own thread: stop the loop, join it (bounded), shut the
+    executor down, destroy the node and the context. Never raises: it runs on cleanup paths, after
+    the robot was already told to stop."""
+    spinning.clear()
+    if thread is not None and thread is not threading.current_thread():
+        thread.join(timeout=2.0)
+    try:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
+        if node is not None:
+            node.destroy_node()
+    except Exception:
+        log.debug("%s: teardown error", who, exc_info=True)
+    finally:
+        shutdown_context(context)
+
+
+def strip_ros_args(argv: Any) -> list[str]:
+    """``argv`` without ``--ros-args ... [--]`` (what ``ros2 run``/``ros2 launch`` append)."""
+    out, skipping = [], False
+    for arg in argv:
+        if arg == "--ros-args":
+            skipping = True
+        elif skipping and arg == "--":
+            skipping = False
+        elif not skipping:
+            out.append(arg)
+    return out
 
 
 def normalise_namespace(namespace: str | None) -> str:
