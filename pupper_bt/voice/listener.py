@@ -30,6 +30,7 @@ from typing import Any, Callable
 import numpy as np
 
 from ..errors import BackendError, TranscriptionError
+from ..hints import flag_hint
 from ..history import append_record, utterance_record
 from .decoder import Decoder
 from .endpoint import Endpointer, Pause, SpotRequest, Utterance
@@ -404,8 +405,9 @@ class Listener:
         if turn is not None:
             timing["stale_plan"] = turn.plan.names
         self._record(text=heard, commands=[], status="STALE", voice=timing, transcript=t, reason=(
-            f"stale: its plan was not ready {age_s:.1f} s after it was said (the maximum command age is "
-            f"{limit:g} s): say it again"))
+            f"stale: its plan was not ready {age_s:.1f} s after it was said ("
+            + flag_hint("--max-command-age", f"--max-command-age {limit:g} s",
+                        f"the maximum command age is {limit:g} s") + "): say it again"))
         what = '"' + heard + '"' if heard else "the last command"
         self._status(f"dropped {what}: not decided within {limit:g} s; say it again")
 

@@ -33,7 +33,7 @@ def one_line_error(path, match: str) -> str:
 
 # --- files that cannot be used -----------------------------------------------------------------
 
-def test_missing_file_says_check_the_path(tmp_path):
+def test_missing_file_says_check_the_path(tmp_path, cli_flags):
     message = one_line_error(tmp_path / "nope.wav", "not found")
     assert "--audio" in message
 

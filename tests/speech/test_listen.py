@@ -123,7 +123,7 @@ class _UnverifiedPipeline(Pipeline):
                        decision=replace(turn.decision, stage="ollama", verified=False))
 
 
-def test_a_plan_that_needs_confirmation_is_refused_in_listen_mode(stream, transcriber, tmp_path):
+def test_a_plan_that_needs_confirmation_is_refused_in_listen_mode(stream, transcriber, tmp_path, cli_flags):
     samples, _ = stream("turn left", 1.0)
     records, _, backend, statuses = listen(samples, transcriber, tmp_path, pipeline_class=_UnverifiedPipeline)
     assert records[0]["status"] == "REFUSED" and "--allow-unverified" in records[0]["reason"]
@@ -271,7 +271,7 @@ def listen_with_model(samples, transcriber, tmp_path, *delays_s, options=ListenO
     return records, backend, statuses, model, read_history(tmp_path / "history.jsonl")
 
 
-def test_a_model_answering_after_the_max_command_age_moves_nothing(stream, transcriber, tmp_path):
+def test_a_model_answering_after_the_max_command_age_moves_nothing(stream, transcriber, tmp_path, cli_flags):
     samples, _ = stream("turn left", 9.0)
     records, backend, statuses, model, logged = listen_with_model(
         samples, transcriber, tmp_path, 6.0, options=ListenOptions(max_command_age_s=4.0))

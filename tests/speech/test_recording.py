@@ -113,14 +113,14 @@ def test_recorded_speech_is_transcribed_by_the_real_model(tmp_path, speak, trans
     assert transcript.duration_s == pytest.approx(4.0)
 
 
-def test_no_input_device_suggests_an_audio_file():
+def test_no_input_device_suggests_an_audio_file(cli_flags):
     card = FakeSoundDevice(devices=False)
     with pytest.raises(TranscriptionError, match=r"no microphone found.*--audio FILE\.wav"):
         record_audio(3, sounddevice_module=card)
     assert not any(call[0] == "rec" for call in card.calls)
 
 
-def test_a_failed_recording_suggests_an_audio_file():
+def test_a_failed_recording_suggests_an_audio_file(cli_flags):
     with pytest.raises(TranscriptionError, match=r"recording from the microphone failed.*--audio"):
         record_audio(3, sounddevice_module=FakeSoundDevice(fail_rec=True))
 
@@ -147,7 +147,7 @@ def test_record_lengths_in_range_are_accepted(tmp_path, seconds):
     assert len(wavfile.read(path)[1]) == seconds * 16000
 
 
-def test_the_real_sounddevice_on_a_machine_without_a_microphone():
+def test_the_real_sounddevice_on_a_machine_without_a_microphone(cli_flags):
     """On this machine (and CI) PortAudio is installed but there is no input device."""
     sd = pytest.importorskip("sounddevice")
     try:
