@@ -108,6 +108,11 @@ def _run(args: argparse.Namespace, signals: StopSignals, *, sim: bool, marker: b
             executor.spin_once(timeout_sec=0.1)
     except KeyboardInterrupt:
         pass
+    except RuntimeError:
+        # A stop signal that lands inside rclpy's C++ (taking a message) comes out as pybind11's
+        # "Unable to convert call argument" RuntimeError instead of KeyboardInterrupt.
+        if not signals.interrupted:
+            raise
     finally:
         signals.begin_stopping()  # a signal burst now is only recorded: rclpy must shut down
         try:
