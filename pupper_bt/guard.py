@@ -244,10 +244,20 @@ def _partial_reading(reading: RuleResult) -> list[str]:
 
 
 def _check_phrases(config: CommandConfig) -> None:
-    """ConfigError for the first phrase of ``config`` that the rule parser reads as a veto."""
+    """ConfigError for the first phrase of ``config`` that the rule parser reads as a veto.
+    The packaged config's own phrases are held to that by the project's tests, so only the
+    phrases a config adds or changes are read (none with the packaged config: this runs on
+    every CLI start)."""
+    packaged = load_config()
+    added = [(name, [p for p in spec.phrases if name not in packaged.commands
+                     or p not in packaged.commands[name].phrases])
+             for name, spec in config.commands.items()]
+    added = [(name, phrases) for name, phrases in added if phrases]
+    if not added:
+        return
     rules = _plain_rules()
-    for name, spec in config.commands.items():
-        for phrase in spec.phrases:
+    for name, phrases in added:
+        for phrase in phrases:
             reading = rules.parse(phrase)
             if reading.category in VETO_CATEGORIES:
                 raise ConfigError(
