@@ -14,8 +14,7 @@ from typing import Sequence
 
 from ..clock import MonotonicClock
 from ..errors import PupperError
-from ..ros2.runtime import init_context, shutdown_context
-from ..ros2.runtime import strip_ros_args
+from ..ros2.runtime import init_context, shutdown_context, spin_until_stopped, strip_ros_args
 from ..signals import INTERRUPTED_EXIT_CODE, StopSignals, run_until_stopped
 from .animation import load_animations
 from .node import EmulatorNodes
@@ -92,16 +91,9 @@ def _run(args: argparse.Namespace, signals: StopSignals) -> int:
     try:
         echo(nodes.started_message)
         nodes.start()
-        while context.ok():
-            # A bounded wait returns to Python often, so Ctrl+C / SIGTERM are seen promptly.
-            executor.spin_once(timeout_sec=0.1)
-    except KeyboardInterrupt:
+        spin_until_stopped(executor, context, signals)
+    except KeyboardInterrupt:  # before spinning began
         pass
-    except RuntimeError:
-        # A stop signal that lands inside rclpy's C++ (taking a message) comes out as pybind11's
-        # "Unable to convert call argument" RuntimeError instead of KeyboardInterrupt.
-        if not signals.interrupted:
-            raise
     finally:
         signals.begin_stopping()
         try:

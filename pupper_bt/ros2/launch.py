@@ -17,7 +17,7 @@ from ..clock import MonotonicClock
 from ..errors import PupperError
 from ..kinematics import KEEP_SEGMENTS, WAVE_S
 from ..signals import INTERRUPTED_EXIT_CODE, StopSignals, run_until_stopped
-from .runtime import init_context, shutdown_context, strip_ros_args
+from .runtime import init_context, shutdown_context, spin_until_stopped, strip_ros_args
 from .sim_node import PupperSim
 
 __all__ = ["main", "marker_main", "run_nodes"]
@@ -103,16 +103,9 @@ def _run(args: argparse.Namespace, signals: StopSignals, *, sim: bool, marker: b
             echo(node.started_message)
         if sim:
             nodes[0]._on_timer()  # the first pose line and message at once, not one period later
-        while context.ok():
-            # A bounded wait returns to Python often, so Ctrl+C / SIGTERM are seen promptly.
-            executor.spin_once(timeout_sec=0.1)
-    except KeyboardInterrupt:
+        spin_until_stopped(executor, context, signals)
+    except KeyboardInterrupt:  # before spinning began
         pass
-    except RuntimeError:
-        # A stop signal that lands inside rclpy's C++ (taking a message) comes out as pybind11's
-        # "Unable to convert call argument" RuntimeError instead of KeyboardInterrupt.
-        if not signals.interrupted:
-            raise
     finally:
         signals.begin_stopping()  # a signal burst now is only recorded: rclpy must shut down
         try:

@@ -28,6 +28,7 @@ __all__ = [
     "import_rclpy",
     "init_context",
     "shutdown_context",
+    "spin_until_stopped",
     "stop_spinning",
     "strip_ros_args",
     "normalise_namespace",
@@ -143,6 +144,21 @@ def strip_ros_args(argv: Any) -> list[str]:
         elif not skipping:
             out.append(arg)
     return out
+
+
+def spin_until_stopped(executor: Any, context: Any, signals: Any) -> None:
+    """Spin ``executor`` until ``context`` shuts down or a stop signal (``signals``, a
+    StopSignals) arrives. The bounded wait returns to Python often, so Ctrl+C / SIGTERM are seen
+    promptly; a signal that lands inside rclpy's C++ (taking a message) comes out as pybind11's
+    "Unable to convert call argument" RuntimeError instead of KeyboardInterrupt, and ends it too."""
+    try:
+        while context.ok():
+            executor.spin_once(timeout_sec=0.1)
+    except KeyboardInterrupt:
+        pass
+    except RuntimeError:
+        if not signals.interrupted:
+            raise
 
 
 def normalise_namespace(namespace: str | None) -> str:
