@@ -1,24 +1,15 @@
-"""The CLI with language-model parsers, as a user runs it (a subprocess).
-
-These run once ``pupper_bt/run.py`` (the lead's CLI) is in the checkout; until then they are
-skipped with that reason, never silently passed.
-"""
+"""The CLI with language-model parsers, as a user runs it (a subprocess)."""
 
 from __future__ import annotations
 
 import json
 import re
 
-import pytest
 
 from pupper_bt.clock import MonotonicClock
 from pupper_bt.parsers.http_client import DEFAULT_DEADLINE_S
-from tests.conftest import ROOT, run_cli, subprocess_env
+from tests.conftest import run_cli, subprocess_env
 from fake_llm_server import free_port, llm_server, ollama_generate, ollama_tags  # noqa: F401
-
-pytestmark = pytest.mark.skipif(
-    not (ROOT / "pupper_bt" / "run.py").exists(), reason="pupper_bt/run.py (the CLI) not merged yet"
-)
 
 MOTION = re.compile(r"\[MOCK PUPPER\] (stand|move|turn|sit|wave)")
 

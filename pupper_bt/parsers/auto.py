@@ -26,7 +26,9 @@ __all__ = ["CascadeParser", "choose_parser", "probe_ollama", "PROBE_CONNECT_TIME
 log = logging.getLogger("pupper_bt")
 
 PROBE_CONNECT_TIMEOUT_S = 0.5
-PROBE_READ_TIMEOUT_S = 1.5
+# A local Ollama answers /api/tags in milliseconds, but a loaded machine (or a Pi running the
+# robot) can take a second or two to schedule it; too short a wait silently drops to the rules.
+PROBE_READ_TIMEOUT_S = 3.0
 
 
 def _model_names(payload: Any) -> set[str] | None:
