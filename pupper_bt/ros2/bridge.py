@@ -14,7 +14,6 @@ writer, and DDS keeps one writer's samples in order).
 
 from __future__ import annotations
 
-import atexit
 import json
 import logging
 import threading
@@ -28,12 +27,11 @@ from .runtime import (
     HIGH_LEVEL_TOPIC,
     SIM_STATE_TOPIC,
     import_rclpy,
-    init_context,
     normalise_namespace,
     reliable_qos,
     resolve_topic,
-    shutdown_context, stop_spinning,
 )
+from .node_thread import NodeThread
 
 __all__ = ["PupperBridge", "NO_LISTENER_MESSAGE"]
 
@@ -82,7 +80,6 @@ class PupperBridge:
             )
         self._clock = clock
         self.namespace = normalise_namespace(namespace)
-        self._node_name = node_name
         self._cmd_vel_topic = cmd_vel_topic
         self._high_level_topic = high_level_topic
         self._republish_period_s = 1.0 / republish_hz
@@ -90,11 +87,7 @@ class PupperBridge:
         self._ack_timeout_s = ack_timeout_s
         self._lock = threading.Lock()
         self._motion: _Motion | None = None
-        self._context: Any = None
-        self._node: Any = None
-        self._executor: Any = None
-        self._thread: threading.Thread | None = None
-        self._spinning = threading.Event()
+        self._ros = NodeThread(node_name=node_name, namespace=self.namespace, who="ros2 bridge")
         self._cmd_pub: Any = None
         self._hl_pub: Any = None
         self._twist_type: Any = None
@@ -119,42 +112,35 @@ class PupperBridge:
 
     @property
     def is_open(self) -> bool:
-        return self._node is not None
+        return self._ros.is_open
 
     @property
     def alive(self) -> bool:
         """The node thread is still spinning (False after close or if rclpy died)."""
-        return self._thread is not None and self._thread.is_alive() and self._spinning.is_set()
+        return self._ros.alive
 
     def open(self) -> None:
         """Create the node, publishers and timer; start the executor thread. Idempotent."""
-        if self._node is not None:
+        if self._ros.is_open:
             return
         import_rclpy()
         from geometry_msgs.msg import Twist
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
         from std_msgs.msg import String
 
         self._twist_type, self._string_type = Twist, String
-        self._context = init_context()
-        try:
-            self._node = Node(self._node_name, namespace=self.namespace or None,
-                              context=self._context)
+
+        def build(node: Any) -> None:
             qos = reliable_qos(10)
-            self._cmd_pub = self._node.create_publisher(Twist, self._cmd_vel_topic, qos)
-            self._hl_pub = self._node.create_publisher(String, self._high_level_topic, qos)
-            self._node.create_timer(_TIMER_PERIOD_S, self._on_timer)
-            self._node.create_subscription(String, SIM_STATE_TOPIC, self._on_sim_state, qos)
-            self._executor = SingleThreadedExecutor(context=self._context)
-            self._executor.add_node(self._node)
+            self._cmd_pub = node.create_publisher(Twist, self._cmd_vel_topic, qos)
+            self._hl_pub = node.create_publisher(String, self._high_level_topic, qos)
+            node.create_timer(_TIMER_PERIOD_S, self._on_timer)
+            node.create_subscription(String, SIM_STATE_TOPIC, self._on_sim_state, qos)
+
+        try:
+            self._ros.start(build, at_exit=self.close)
         except Exception as exc:
-            self._teardown()
+            self._cmd_pub = self._hl_pub = None
             raise BackendError(f"cannot create the ROS 2 bridge node: {exc}") from exc
-        self._spinning.set()
-        self._thread = threading.Thread(target=self._spin, name="pupper_bt-ros2", daemon=True)
-        self._thread.start()
-        atexit.register(self.close)
         log.info("ros2 bridge: publishing %s and %s", self.cmd_vel_topic, self.high_level_topic)
 
     def wait_for_listener(self, timeout_s: float) -> None:
@@ -202,8 +188,9 @@ class PupperBridge:
 
     def _count_publishers(self, topic: str) -> int:
         try:
-            return self._node.count_publishers(topic)
-        except Exception:
+            return self._ros.node.count_publishers(topic)
+        except Exception as exc:  # a node torn down meanwhile: nothing can be found on it
+            log.debug("ros2 bridge: cannot count publishers of %s: %s", topic, exc)
             return 0
 
     def listener_count(self) -> int:
@@ -212,7 +199,8 @@ class PupperBridge:
             return 0
         try:
             return self._cmd_pub.get_subscription_count()
-        except Exception:
+        except Exception as exc:  # the publisher was destroyed by a close in another thread
+            log.debug("ros2 bridge: cannot count subscribers of %s: %s", self.cmd_vel_topic, exc)
             return 0
 
     def close(self) -> None:
@@ -223,10 +211,8 @@ class PupperBridge:
         when the interpreter exits aborts the process ("terminate called without an active
         exception", SIGABRT) as Fast DDS's threads are destroyed still running.
         """
-        if self._node is None:
-            shutdown_context(self._context)  # an earlier close was interrupted after teardown
-            self._context = None
-            self._unregister()
+        if not self._ros.is_open:
+            self._ros.release()  # an earlier close was interrupted after teardown
             return
         try:
             with self._lock:
@@ -237,13 +223,7 @@ class PupperBridge:
             log.exception("ros2 bridge: could not send the final zero velocity")
         finally:
             self._teardown()
-        self._unregister()
-
-    def _unregister(self) -> None:
-        try:
-            atexit.unregister(self.close)
-        except Exception:
-            pass
+        self._ros.release()
 
     # -- commands (any thread) ---------------------------------------------------------------
     def start_motion(self, *, linear_x_mps: float, angular_z_radps: float, deadline_s: float) -> None:
@@ -255,7 +235,7 @@ class PupperBridge:
 
     def end_motion(self) -> bool:
         """End the running motion with zero velocity; False if the timer had already ended it."""
-        if self._node is None:
+        if not self._ros.is_open:
             return False
         with self._lock:
             if self._motion is None:
@@ -266,7 +246,7 @@ class PupperBridge:
 
     def stop(self) -> None:
         """Zero velocity (several times) and STOP on the high-level topic."""
-        if self._node is None:
+        if not self._ros.is_open:
             return
         with self._lock:
             self._motion = None
@@ -279,16 +259,6 @@ class PupperBridge:
             self._publish_string_locked(command)
 
     # -- node thread -------------------------------------------------------------------------
-    def _spin(self) -> None:
-        try:
-            while self._spinning.is_set() and self._context.ok():
-                self._executor.spin_once(timeout_sec=0.1)
-        except Exception as exc:  # ExternalShutdownException, context torn down under us
-            if self._spinning.is_set():
-                log.warning("ros2 bridge: executor stopped: %s", exc)
-        finally:
-            self._spinning.clear()
-
     def _on_sim_state(self, msg: Any) -> None:
         try:
             state = json.loads(msg.data)
@@ -327,7 +297,7 @@ class PupperBridge:
 
     # -- internals ---------------------------------------------------------------------------
     def _require_open(self) -> None:
-        if self._node is None:
+        if not self._ros.is_open:
             raise BackendError("the ROS 2 bridge is not connected: call connect() first")
 
     def _publish_twist_locked(self, linear_x_mps: float, angular_z_radps: float) -> None:
@@ -359,10 +329,7 @@ class PupperBridge:
                                 pub.topic_name, self._ack_timeout_s)
 
     def _teardown(self) -> None:
-        thread, self._thread = self._thread, None
         try:
-            stop_spinning(spinning=self._spinning, thread=thread, executor=self._executor,
-                          node=self._node, context=self._context, who="ros2 bridge")
+            self._ros.stop()
         finally:
-            self._executor = self._node = self._context = None
             self._cmd_pub = self._hl_pub = None

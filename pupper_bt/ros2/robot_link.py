@@ -14,7 +14,6 @@ joystick or person-following when we are idle.
 
 from __future__ import annotations
 
-import atexit
 import logging
 import os
 import threading
@@ -25,7 +24,8 @@ from ..clock import Clock, MonotonicClock
 from ..errors import BackendError
 from ..robot_profile import RobotProfile
 from .interfaces import controller_manager_srv
-from .runtime import import_rclpy, init_context, reliable_qos, shutdown_context, stop_spinning
+from .node_thread import NodeThread
+from .runtime import import_rclpy, reliable_qos
 
 __all__ = ["RobotLink", "Pending", "Observation", "NOT_VISIBLE_MESSAGE", "ZERO_HOLD_S"]
 
@@ -91,17 +91,12 @@ class RobotLink:
     def __init__(self, *, clock: Clock, profile: RobotProfile, node_name: str = "pupper_bt_robot") -> None:
         self._clock = clock
         self.profile = profile
-        self._node_name = node_name
         self._lock = threading.Lock()
         self._twist: tuple[float, float] | None = None
         self._zero_until: float | None = None
         self._last_sent = -1e9
         self._publishing_since: float | None = None
-        self._context: Any = None
-        self._node: Any = None
-        self._executor: Any = None
-        self._thread: threading.Thread | None = None
-        self._spinning = threading.Event()
+        self._ros = NodeThread(node_name=node_name, who="pupper-v3", spin_timeout_s=0.05)
         self._types: dict[str, Any] = {}
         self._pubs: dict[str, Any] = {}
         self._clients: dict[str, Any] = {}
@@ -116,21 +111,19 @@ class RobotLink:
     # -- lifecycle --------------------------------------------------------------------------
     @property
     def is_open(self) -> bool:
-        return self._node is not None
+        return self._ros.is_open
 
     @property
     def alive(self) -> bool:
-        return self._thread is not None and self._thread.is_alive() and self._spinning.is_set()
+        return self._ros.alive
 
     def open(self) -> None:
-        if self._node is not None:
+        if self._ros.is_open:
             return
         import_rclpy()
         srv = controller_manager_srv()  # the system's, or the project's colcon build
         ListControllers, SwitchController = srv.ListControllers, srv.SwitchController
         from geometry_msgs.msg import Twist
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
         from rclpy.qos import qos_profile_sensor_data
         from sensor_msgs.msg import Imu
         from std_msgs.msg import Empty, String
@@ -138,9 +131,8 @@ class RobotLink:
         self._types = {"Twist": Twist, "String": String, "Empty": Empty,
                        "List": ListControllers, "Switch": SwitchController}
         topics, services = self.profile.topics, self.profile.services
-        self._context = init_context()
-        try:
-            node = self._node = Node(self._node_name, context=self._context)
+
+        def build(node: Any) -> None:
             qos = reliable_qos(10)
             self._pubs = {
                 "twist": node.create_publisher(Twist, self.profile.motion_topic, qos),
@@ -155,15 +147,12 @@ class RobotLink:
             node.create_subscription(Empty, topics.emergency_stop, self._on_estop, qos)
             node.create_subscription(Imu, topics.imu, self._on_imu, qos_profile_sensor_data)
             node.create_timer(_TIMER_PERIOD_S, self._on_timer)
-            self._executor = SingleThreadedExecutor(context=self._context)
-            self._executor.add_node(node)
+
+        try:
+            self._ros.start(build, at_exit=self.close)
         except Exception as exc:
-            self._teardown()
+            self._pubs, self._clients = {}, {}
             raise BackendError(f"cannot create the Pupper v3 node: {exc}") from exc
-        self._spinning.set()
-        self._thread = threading.Thread(target=self._spin, name="pupper_bt-pupper-v3", daemon=True)
-        self._thread.start()
-        atexit.register(self.close)
 
     def wait_for_robot(self, timeout_s: float) -> None:
         """Block until controller_manager answers, an IMU message arrived and (mux layout) the mux
@@ -187,10 +176,8 @@ class RobotLink:
 
     def close(self) -> None:
         """Zero the motion (acknowledged, bounded), tear down; idempotent, also at exit."""
-        if self._node is None:
-            shutdown_context(self._context)
-            self._context = None
-            self._unregister()
+        if not self._ros.is_open:
+            self._ros.release()  # an earlier close was interrupted after teardown
             return
         try:
             with self._lock:
@@ -206,13 +193,7 @@ class RobotLink:
             log.exception("pupper-v3: could not send the final zero velocity")
         finally:
             self._teardown()
-        self._unregister()
-
-    def _unregister(self) -> None:
-        try:
-            atexit.unregister(self.close)
-        except Exception:
-            pass
+        self._ros.release()
 
     # -- commands (any thread, never blocking) ------------------------------------------------
     def move(self, *, linear_x_mps: float, angular_z_radps: float) -> None:
@@ -224,7 +205,7 @@ class RobotLink:
 
     def halt(self) -> None:
         """Zero velocity now; zeros kept up for ZERO_HOLD_S (mux) or sent 3 times (no mux)."""
-        if self._node is None:
+        if not self._ros.is_open:
             return
         with self._lock:
             self._twist = None
@@ -263,7 +244,8 @@ class RobotLink:
         def count(pub: Any) -> int:
             try:
                 return pub.get_subscription_count()
-            except Exception:
+            except Exception as exc:  # destroyed by a close in another thread
+                log.debug("pupper-v3: cannot count subscribers: %s", exc)
                 return 0
 
         with self._lock:
@@ -275,16 +257,6 @@ class RobotLink:
                 animation_listeners=count(self._pubs["animation"]) if self._pubs else 0)
 
     # -- node thread -------------------------------------------------------------------------
-    def _spin(self) -> None:
-        try:
-            while self._spinning.is_set() and self._context.ok():
-                self._executor.spin_once(timeout_sec=0.05)
-        except Exception as exc:
-            if self._spinning.is_set():
-                log.warning("pupper-v3: executor stopped: %s", exc)
-        finally:
-            self._spinning.clear()
-
     def _on_active_source(self, msg: Any) -> None:
         with self._lock:
             self._active_source, self._active_source_at = str(msg.data), self._clock.now()
@@ -331,10 +303,7 @@ class RobotLink:
             self._publishing_since = None
 
     def _teardown(self) -> None:
-        thread, self._thread = self._thread, None
         try:
-            stop_spinning(spinning=self._spinning, thread=thread, executor=self._executor,
-                          node=self._node, context=self._context, who="pupper-v3")
+            self._ros.stop()
         finally:
-            self._executor = self._node = self._context = None
             self._pubs, self._clients = {}, {}
