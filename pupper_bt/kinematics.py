@@ -8,11 +8,17 @@ so it is unit-tested on a fake clock.
 
 Model, in order of precedence:
 
-* **Sitting ignores velocity.** The handout does not say what a sitting Pupper does with
-  ``/cmd_vel``; the real robot has to stand up before it can walk, so the model does not move
-  while the posture is SIT. Each such non-zero velocity command is counted
-  (``ignored_sitting``) and recorded as an ``ignored`` segment, so the report says
-  "MOVE_FORWARD ignored: sitting" instead of pretending the robot walked. STAND first.
+* **The postures come from the commands config** (:func:`postures`): every high-level command
+  is one, described by its spec, so a config that adds ``LIE_DOWN`` is modelled with no code
+  change. A ``held`` posture (SIT, STAND) lasts until the next one; a ``gesture`` (WAVE) lasts
+  its ``duration_s`` and then the robot stands again. The robot starts standing (STAND).
+* **A posture with ``blocks_motion`` ignores velocity.** The handout does not say what a sitting
+  Pupper does with ``/cmd_vel``; the real robot has to stand up before it can walk, so the
+  packaged SIT has ``blocks_motion`` and the model does not move while in it. Each such non-zero
+  velocity command is counted (``ignored_sitting``, the name kept from when SIT was the only
+  such posture: it counts them all) and recorded as an ``ignored`` segment whose ``reason`` is
+  the posture's ``state_word``, so the report says "MOVE_FORWARD ignored: sitting" instead of
+  pretending the robot walked. STAND first.
 * **STOP latches** zero velocity until the next *motion* (a non-zero velocity command that is not
   ignored). Zero velocity commands and posture commands do not release it.
 * **Staleness**: a velocity command is good for ``stale_after_s`` (0.5 s) after it arrives; after
@@ -23,9 +29,9 @@ Model, in order of precedence:
   Integration is event-exact: a new command first integrates the old one up to its arrival time,
   and a stale command integrates only up to the moment it went stale. theta is wrapped to
   (-pi, pi]; each segment's turn is *not* wrapped (a 4 rad turn reports 4 rad).
-* **Posture**: STAND (the start) and SIT are states set by high-level commands. WAVE is a timed
-  gesture: the state is WAVE for ``wave_s`` (the config's WAVE duration, 2 s) and then STAND again.
-  Postures never move the robot.
+* **Postures never move the robot**; a high-level command that is not one of the config's
+  (nor STOP) is refused: ``high_level()`` returns False and counts it (``unknown_high_level``),
+  and both simulators report it rather than pretend.
 
 **Segments** are what the reports and plots are built from: one per motion (a run of the same
 non-zero effective velocity; the bridge's 20 Hz re-sends continue it), per ignored motion and per
@@ -41,33 +47,56 @@ import logging
 import math
 from collections import deque
 from dataclasses import asdict, dataclass, replace
-from enum import Enum
-from typing import Mapping
+from typing import Any, Mapping
 
-__all__ = ["Posture", "HIGH_LEVEL_COMMANDS", "Pose", "Segment", "KinematicModel", "STALE_AFTER_S",
-           "WAVE_S", "KEEP_SEGMENTS", "wrap_angle", "body_frame", "motion_names",
-           "IGNORED_SITTING_MESSAGE"]
+from .command_spec import Command
+
+__all__ = ["Posture", "PostureSpec", "postures", "START_POSTURE", "Pose", "Segment", "KinematicModel",
+           "STALE_AFTER_S", "KEEP_SEGMENTS", "wrap_angle", "body_frame", "motion_names",
+           "IGNORED_MESSAGE"]
 
 log = logging.getLogger("pupper_bt")
 
 STALE_AFTER_S = 0.5
-WAVE_S = 2.0          # the packaged config's WAVE duration_s
 KEEP_SEGMENTS = 64    # recent segments kept (a plan has at most 64 commands: config max_commands)
-# What both simulators print once per ignored motion.
-IGNORED_SITTING_MESSAGE = "ignored: sitting ({label}); the robot moves only after STAND"
+#: A posture is named by the high-level command that sets it: ``Posture.SIT is Command.SIT``, and
+#: ``Posture("LIE_DOWN")`` for one a config adds.
+Posture = Command
+#: Where the robot starts, and where a gesture returns to: the real Pupper stands up when powered.
+START_POSTURE = Command.STAND
+# What both simulators print once per ignored motion; ``reason`` is the posture's state_word.
+IGNORED_MESSAGE = "ignored: {reason} ({label}); the robot moves only after " + START_POSTURE.value
 
 
-class Posture(str, Enum):
-    STAND = "STAND"
-    SIT = "SIT"
-    WAVE = "WAVE"
+@dataclass(frozen=True)
+class PostureSpec:
+    """What one high-level command does to the modelled robot (from its config spec).
 
-    def __str__(self) -> str:
-        return self.value
+    ``gesture_s`` is None for a held posture, else how long the gesture lasts before the robot
+    stands again; ``blocks_motion``: velocity is ignored while in it, for ``state_word``."""
+
+    name: str
+    gesture_s: float | None = None
+    blocks_motion: bool = False
+    state_word: str = ""
 
 
-# What /pupper/high_level_command accepts; anything else is ignored (and logged).
-HIGH_LEVEL_COMMANDS = ("SIT", "STAND", "WAVE", "STOP")
+def postures(config: Any = None) -> dict[str, PostureSpec]:
+    """{high-level string: PostureSpec} for a CommandConfig's high-level commands (the packaged
+    config when None). STAND is always there: the robot starts in it."""
+    if config is None:
+        from .commands import load_config  # the packaged file, read once
+
+        config = load_config()
+    table = {START_POSTURE.value: PostureSpec(name=START_POSTURE.value, state_word="standing")}
+    for name, spec in config.commands.items():
+        if spec.kind != "high_level":
+            continue
+        key = (spec.high_level or name.value).upper()
+        table[key] = PostureSpec(
+            name=key, gesture_s=spec.duration_s if spec.posture == "gesture" else None,
+            blocks_motion=spec.blocks_motion, state_word=spec.state_word or Command(key).spoken)
+    return table
 
 
 def wrap_angle(theta_rad: float) -> float:
@@ -88,7 +117,8 @@ class Pose:
 
     ``state`` is what the lab's simulator prints: the posture, or ``STOP`` while a STOP sent after
     the last posture command is latched. ``linear_x_mps``/``angular_z_radps`` are the *effective*
-    velocity (zero when stale, stopped or sitting), not the last one commanded.
+    velocity (zero when stale, stopped or sitting), not the last one commanded. ``blocked`` is
+    the posture's ``state_word`` ("sitting") while it blocks motion, else None.
     """
 
     x_m: float
@@ -100,6 +130,7 @@ class Pose:
     linear_x_mps: float
     angular_z_radps: float
     time_s: float
+    blocked: str | None = None
 
     @property
     def moving(self) -> bool:
@@ -192,28 +223,30 @@ class KinematicModel:
     """
 
     def __init__(self, *, start_s: float = 0.0, stale_after_s: float = STALE_AFTER_S,
-                 wave_s: float = WAVE_S,
+                 postures: Mapping[str, PostureSpec] | None = None,
                  motion_names: Mapping[tuple[float, float], str] | None = None,
                  keep_segments: int | None = KEEP_SEGMENTS) -> None:
         if stale_after_s <= 0:
             raise ValueError("stale_after_s must be positive")
-        if wave_s < 0:
-            raise ValueError("wave_s must not be negative")
+        table = dict(postures) if postures is not None else _packaged_postures()
+        table.setdefault(START_POSTURE.value, PostureSpec(name=START_POSTURE.value))
+        if any(p.gesture_s is not None and p.gesture_s < 0 for p in table.values()):
+            raise ValueError("a gesture's length must not be negative")
         self.stale_after_s = stale_after_s
-        self.wave_s = wave_s
+        self.postures: Mapping[str, PostureSpec] = table
         self._names = dict(motion_names or {})
         self._t = float(start_s)
         self._x = self._y = self._theta = 0.0
         self._turned = 0.0  # unwrapped heading, for segment turns
         self._v = self._w = 0.0
         self._cmd_t = float(start_s)
-        self._posture = Posture.STAND
-        self._wave_until: float | None = None
+        self._posture = self.postures[START_POSTURE.value]
+        self._gesture_until: float | None = None
         self._stop_latched = False
         self._stop_shown = False  # STOP came after the last posture command: show state=STOP
         self._segments: deque[Segment] = deque(maxlen=keep_segments)
         self._open: Segment | None = None       # the motion running now
-        self._open_wave: Segment | None = None  # the wave gesture running now
+        self._open_gesture: Segment | None = None  # the gesture (WAVE) running now
         self._ignoring: Segment | None = None   # the motion being ignored now (while sitting)
         self._counts = {"velocity_commands": 0, "nonzero_velocity_commands": 0,
                         "ignored_sitting": 0, "high_level_total": 0, "unknown_high_level": 0,
@@ -232,9 +265,9 @@ class KinematicModel:
         nonzero = v != 0.0 or w != 0.0
         if nonzero:
             self._counts["nonzero_velocity_commands"] += 1
-        if nonzero and self._posture is Posture.SIT:
+        if nonzero and self._posture.blocks_motion:
             self._counts["ignored_sitting"] += 1
-            self._ignore(v, w)
+            self._ignore(v, w, reason=self._posture.state_word)
             v, w = 0.0, 0.0
             nonzero = False
         else:
@@ -250,33 +283,40 @@ class KinematicModel:
         self._v, self._w = v, w
         self._cmd_t = self._t
 
+    @property
+    def known(self) -> tuple[str, ...]:
+        """The high-level commands this model follows: its postures, then STOP."""
+        return (*self.postures, Command.STOP.value)
+
     def high_level(self, command: str, *, now_s: float) -> bool:
-        """A high-level command (SIT, STAND, WAVE, STOP) at ``now_s``; False if not one of those."""
+        """A high-level command (one of :attr:`postures`, or STOP) at ``now_s``; False (and
+        counted, logged) if it is not one of those: the model cannot say what it does."""
         self._advance(now_s)
         name = str(command).strip().upper()
-        if name not in HIGH_LEVEL_COMMANDS:
+        if name not in self.known:
             self._counts["unknown_high_level"] += 1
             log.warning("kinematics: ignoring unknown high-level command %r", command)
             return False
         self._counts["high_level_total"] += 1
         self._high_level_counts[name] = self._high_level_counts.get(name, 0) + 1
         self._end_ignored()
-        self._end_wave(self._t)
-        if name == "STOP":
+        self._end_gesture(self._t)
+        posture = self.postures.get(name)
+        if posture is None:  # STOP
             self._close_motion(self._t)
             self._stop_latched = True
             self._stop_shown = True
             self._v = self._w = 0.0
         else:
-            self._posture = Posture(name)
+            self._posture = posture
             self._stop_shown = False
-            if name == "SIT":
+            if posture.blocks_motion:
                 self._close_motion(self._t)  # sitting down ends a motion where it is
                 self._v = self._w = 0.0
         segment = self._new_segment("high_level", name, 0.0, 0.0, self._t)
-        if name == "WAVE" and self.wave_s > 0:
-            self._wave_until = self._t + self.wave_s
-            self._open_wave = segment
+        if posture is not None and posture.gesture_s:
+            self._gesture_until = self._t + posture.gesture_s
+            self._open_gesture = segment
         else:
             self._finish(segment, self._t)
         return True
@@ -290,12 +330,13 @@ class KinematicModel:
             x_m=self._x,
             y_m=self._y,
             theta_rad=self._theta,
-            state="STOP" if self._stop_shown else self._posture.value,
-            posture=self._posture,
+            state="STOP" if self._stop_shown else self._posture.name,
+            posture=Posture(self._posture.name),
             stopped=self._stop_latched,
             linear_x_mps=v,
             angular_z_radps=w,
             time_s=self._t,
+            blocked=self._posture.state_word if self._posture.blocks_motion else None,
         )
 
     def segments(self, *, after: int = 0, now_s: float | None = None) -> list[Segment]:
@@ -303,7 +344,7 @@ class KinematicModel:
         last time the model saw); running ones (``end_s`` None) end at that time."""
         if now_s is not None:
             self._advance(now_s)
-        live = {s.index: self._snapshot(s) for s in (self._open, self._open_wave, self._ignoring)
+        live = {s.index: self._snapshot(s) for s in (self._open, self._open_gesture, self._ignoring)
                 if s is not None}
         found = []
         for segment in reversed(self._segments):  # numbered in order: stop at the first old one
@@ -358,26 +399,26 @@ class KinematicModel:
             self._finish(self._open, t)
             self._open = None
 
-    def _ignore(self, v: float, w: float) -> None:
+    def _ignore(self, v: float, w: float, *, reason: str) -> None:
         current = self._ignoring
         if current is not None and (current.linear_x_mps, current.angular_z_radps) == (v, w):
             return  # a re-send of the motion already being ignored
         self._end_ignored()
         self._ignoring = self._new_segment("ignored", self._label(v, w), v, w, self._t,
-                                           reason="sitting")
+                                           reason=reason)
 
     def _end_ignored(self) -> None:
         if self._ignoring is not None:
             self._finish(self._ignoring, self._t)
             self._ignoring = None
 
-    def _end_wave(self, t: float) -> None:
-        if self._open_wave is not None:
-            self._finish(self._open_wave, t)
-            self._open_wave = None
-        self._wave_until = None
-        if self._posture is Posture.WAVE:  # the gesture is over (or cut short): standing again
-            self._posture = Posture.STAND
+    def _end_gesture(self, t: float) -> None:
+        if self._open_gesture is not None:
+            self._finish(self._open_gesture, t)
+            self._open_gesture = None
+        self._gesture_until = None
+        if self._posture.gesture_s is not None:  # the gesture is over (or cut short): standing again
+            self._posture = self.postures[START_POSTURE.value]
 
     def _effective(self, t: float) -> tuple[float, float]:
         if self._stop_latched or t - self._cmd_t > self.stale_after_s:
@@ -388,9 +429,9 @@ class KinematicModel:
         now_s = float(now_s)
         if not math.isfinite(now_s) or now_s <= self._t:
             return
-        if self._wave_until is not None and self._wave_until <= now_s:
-            self._integrate_to(self._wave_until)
-            self._end_wave(self._t)
+        if self._gesture_until is not None and self._gesture_until <= now_s:
+            self._integrate_to(self._gesture_until)
+            self._end_gesture(self._t)
         self._integrate_to(now_s)
 
     def _integrate_to(self, now_s: float) -> None:
@@ -430,3 +471,13 @@ def motion_names(config) -> dict[tuple[float, float], str]:
         if spec.kind == "motion":
             names[(spec.linear_x_mps, spec.angular_z_radps)] = str(name)
     return names
+
+
+_PACKAGED: dict[str, PostureSpec] | None = None
+
+
+def _packaged_postures() -> dict[str, PostureSpec]:
+    global _PACKAGED
+    if _PACKAGED is None:
+        _PACKAGED = postures()
+    return dict(_PACKAGED)

@@ -230,7 +230,7 @@ def test_a_running_segment_reads_up_to_now(clock):
 
 
 def test_wave_is_a_timed_gesture_that_returns_to_stand(clock):
-    model = KinematicModel(start_s=0.0, wave_s=2.0)
+    model = KinematicModel(start_s=0.0)  # the packaged WAVE: a 2 s gesture
     model.high_level("WAVE", now_s=1.0)
     assert model.pose(2.9).state == "WAVE"
     assert model.pose(3.0).state == "STAND" and model.pose(3.0).posture is Posture.STAND
@@ -239,7 +239,7 @@ def test_wave_is_a_timed_gesture_that_returns_to_stand(clock):
 
 
 def test_stop_cuts_a_wave_short_and_a_sit_replaces_it():
-    model = KinematicModel(start_s=0.0, wave_s=2.0)
+    model = KinematicModel(start_s=0.0)  # the packaged WAVE: a 2 s gesture
     model.high_level("WAVE", now_s=0.0)
     model.high_level("STOP", now_s=0.5)
     pose = model.pose(0.6)

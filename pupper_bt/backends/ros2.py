@@ -23,7 +23,7 @@ from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
 from ..errors import BackendError
 from ..hints import flag_hint
-from ..kinematics import IGNORED_SITTING_MESSAGE
+from ..kinematics import IGNORED_MESSAGE
 from ..ros2.bridge import PupperBridge
 from ..ros2.runtime import CMD_VEL_TOPIC, HIGH_LEVEL_TOPIC, normalise_namespace
 from .base import ActionState, BaseBackend, Progress
@@ -144,7 +144,8 @@ class Ros2Backend(BaseBackend):
         if spec.kind == "high_level":
             if state.get("unknown_high_level", 0) > before.get("unknown_high_level", 0):
                 return Progress(ActionState.FAILED, (
-                    f"the simulator ignored {spec.high_level}: it knows only SIT, STAND, WAVE and STOP"))
+                    f"the simulator ignored {spec.high_level}: it does not model it (start "
+                    "`python -m pupper_bt.sim --config FILE` with the commands config that adds it)"))
             name = spec.high_level or command.value
             counts, earlier = state.get("high_level_counts") or {}, before.get("high_level_counts") or {}
             arrived = counts.get(name, 0) > earlier.get(name, 0)
@@ -165,10 +166,10 @@ class Ros2Backend(BaseBackend):
             )
         if spec.kind == "motion":
             state = self._bridge.sim_state
-            if state is not None and state.get("posture") == "SIT":
+            if state is not None and state.get("blocked"):  # a posture that ignores velocity
                 # The simulator says so in its own terminal; this says it where the person is
                 # looking (the program that sent it), as the in-process simulator's echo does.
-                log.warning("%s", IGNORED_SITTING_MESSAGE.format(label=command.value))
+                log.warning("%s", IGNORED_MESSAGE.format(reason=state["blocked"], label=command.value))
             started = self._active.started_at if self._active is not None else self._clock.now()
             self._bridge.start_motion(
                 linear_x_mps=spec.linear_x_mps,

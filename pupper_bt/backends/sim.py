@@ -11,9 +11,7 @@ from typing import Callable
 
 from ..clock import Clock
 from ..commands import Command, CommandConfig, CommandSpec
-from ..kinematics import (
-    HIGH_LEVEL_COMMANDS, IGNORED_SITTING_MESSAGE, STALE_AFTER_S, WAVE_S, KinematicModel, Pose, Segment, motion_names,
-)
+from ..kinematics import IGNORED_MESSAGE, STALE_AFTER_S, KinematicModel, Pose, Segment, motion_names, postures
 from .base import ActionState, BaseBackend, Progress
 
 __all__ = ["SimBackend"]
@@ -31,8 +29,9 @@ class SimBackend(BaseBackend):
     ``pose x=0.20, y=0.00, theta=0.00, state=STAND``, whenever a command has changed the pose or
     state: at the end of a motion, at a posture command, at a stop; and
     ``ignored: sitting (MOVE_FORWARD); the robot moves only after STAND`` for a motion sent to a
-    sitting robot (see :mod:`pupper_bt.kinematics`). Segments are labelled with the config's
-    command names, and WAVE lasts the config's WAVE ``duration_s``.
+    sitting robot (see :mod:`pupper_bt.kinematics`). The model's postures are the config's
+    high-level commands (a config-added LIE_DOWN included) and its segments carry the config's
+    command names; a high-level command the model cannot follow is FAILURE, never SUCCESS.
     """
 
     name = "sim"
@@ -54,11 +53,9 @@ class SimBackend(BaseBackend):
     @property
     def model(self) -> KinematicModel:
         if self._model is None:
-            wave = self.config.commands.get("WAVE")
             self._model = KinematicModel(
                 start_s=self._clock.now(), stale_after_s=self._stale_after_s,
-                wave_s=wave.duration_s if wave is not None else WAVE_S,
-                motion_names=motion_names(self.config))
+                postures=postures(self.config), motion_names=motion_names(self.config))
         return self._model
 
     @property
@@ -102,12 +99,11 @@ class SimBackend(BaseBackend):
             self._velocity(spec, now)
             last = self.model.last_segment()
             if last is not None and last.kind == "ignored" and self._echo is not None:
-                self._echo(IGNORED_SITTING_MESSAGE.format(label=last.label))
+                self._echo(IGNORED_MESSAGE.format(reason=last.reason, label=last.label))
         elif spec.high_level:
-            self._ignored = None
             if not self.model.high_level(spec.high_level, now_s=now):
                 self._ignored = (f"the simulator has no {spec.high_level}: it knows only "
-                                 f"{', '.join(HIGH_LEVEL_COMMANDS)}")
+                                 f"{', '.join(self.model.known)}")
             self._say(now)
 
     def _send_end(self, command: Command, spec: CommandSpec) -> None:

@@ -146,8 +146,8 @@ class SimObserver:
         self.robot.backend.connect()
         before = self._fresh(1)
         prefix = ""
-        if before is not None and before.get("posture") == "SIT":
-            prefix = "(sitting from the row before: motion is ignored until a STAND) "
+        if before is not None and before.get("blocked"):  # a posture that ignores velocity (SIT)
+            prefix = f"({before['blocked']} from the row before: motion is ignored until a STAND) "
         run_on(self.pipeline, answer, name=name or "evaluation")
         after = self._fresh(_SETTLE_STATES)
         segments = self._segments(before, after)

@@ -15,7 +15,7 @@ from typing import Sequence
 
 from ..clock import MonotonicClock
 from ..errors import PupperError
-from ..kinematics import KEEP_SEGMENTS, WAVE_S
+from ..kinematics import KEEP_SEGMENTS
 from ..signals import INTERRUPTED_EXIT_CODE, StopSignals, run_until_stopped
 from .runtime import init_context, shutdown_context, spin_until_stopped, strip_ros_args
 from .sim_node import PupperSim
@@ -45,7 +45,8 @@ def _parse_args(argv: Sequence[str] | None, *, sim: bool, prog: str) -> argparse
                             help="draw the session's path to FILE (.svg or .png) on exit "
                                  "(pip install 'pupper_bt[plot]')")
         parser.add_argument("--config", metavar="FILE", type=Path,
-                            help="commands_config.json whose motions name the segments")
+                            help="commands_config.json whose high-level commands are the postures "
+                                 "modelled and whose motions name the segments")
     args = parser.parse_args(strip_ros_args(sys.argv[1:] if argv is None else argv))
     if sim and not (0 < args.rate <= 1000):
         parser.error("--rate must be between 0 and 1000 Hz")
@@ -57,17 +58,15 @@ def _parse_args(argv: Sequence[str] | None, *, sim: bool, prog: str) -> argparse
 def _build(args: argparse.Namespace, *, sim: bool, marker: bool, echo) -> list:
     """The node objects to run (nothing created yet)."""
     from ..commands import load_config
-    from ..kinematics import motion_names
+    from ..kinematics import motion_names, postures
     from .marker_node import PupperMarker  # rclpy message types: only when a node is built
 
     nodes: list = []
     if sim:
         config = load_config(args.config)
-        wave = config.commands.get("WAVE")  # a config without WAVE: the default length
         nodes.append(PupperSim(
             clock=MonotonicClock(), namespace=args.namespace, rate_hz=args.rate,
-            wave_s=wave.duration_s if wave is not None else WAVE_S,
-            motion_names=motion_names(config), echo=echo, trace=args.trace,
+            postures=postures(config), motion_names=motion_names(config), echo=echo, trace=args.trace,
             keep_segments=None if args.plot is not None else KEEP_SEGMENTS))
     if marker:
         nodes.append(PupperMarker(namespace=args.namespace, frame_id=args.frame_id, echo=echo))

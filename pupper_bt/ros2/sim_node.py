@@ -5,15 +5,18 @@ Subscribes (relative to ``--namespace``):
 * ``/cmd_vel`` (geometry_msgs/Twist): ``linear.x`` m/s and ``angular.z`` rad/s; the other fields
   are ignored. A Twist older than 0.5 s counts as zero; a sitting robot ignores velocity (see
   :mod:`pupper_bt.kinematics`).
-* ``/pupper/high_level_command`` (std_msgs/String): SIT, STAND, WAVE (a 2 s gesture, then STAND),
-  STOP. STOP latches zero velocity until the next non-zero Twist.
+* ``/pupper/high_level_command`` (std_msgs/String): the config's high-level commands (``--config``;
+  packaged: SIT, STAND, WAVE, a 2 s gesture, then STAND) and STOP. STOP latches zero velocity
+  until the next non-zero Twist; any other string is ignored, said, and counted
+  (``unknown_high_level``).
 
 Publishes at ``--rate`` Hz:
 
 * ``/pupper/sim_pose`` (geometry_msgs/Pose2D): x, y in metres, theta in radians in (-pi, pi], in
   the frame the robot started in (x forward, y left, theta counter-clockwise).
-* ``/pupper/sim_state`` (std_msgs/String, one JSON object): the pose plus ``state`` (STAND, SIT,
-  WAVE, or STOP while latched), ``posture``, ``stopped``, the *effective* ``linear_x_mps`` and
+* ``/pupper/sim_state`` (std_msgs/String, one JSON object): the pose plus ``state`` (the posture,
+  or STOP while latched), ``posture``, ``blocked`` (the posture's state word while it blocks
+  motion, e.g. ``sitting``), ``stopped``, the *effective* ``linear_x_mps`` and
   ``angular_z_radps``, ``time_s``; the counts of what arrived since the simulator started, never
   truncated (:meth:`KinematicModel.counts`: ``velocity_commands``, ``nonzero_velocity_commands``,
   ``ignored_sitting``, ``high_level_total``, ``high_level_counts``, ``unknown_high_level``,
@@ -40,9 +43,7 @@ from collections import deque
 from typing import Any, Callable
 
 from ..clock import Clock, MonotonicClock, monotonic_from_system_ns
-from ..kinematics import (
-    IGNORED_SITTING_MESSAGE, KEEP_SEGMENTS, STALE_AFTER_S, WAVE_S, KinematicModel, Pose,
-)
+from ..kinematics import IGNORED_MESSAGE, KEEP_SEGMENTS, STALE_AFTER_S, KinematicModel, Pose, PostureSpec
 from .runtime import (
     CMD_VEL_TOPIC,
     HIGH_LEVEL_TOPIC,
@@ -68,7 +69,9 @@ class PupperSim(NodeOwner):
     All callbacks run in the one executor thread that spins the node, so the model needs no lock.
     ``echo`` receives each printed line (``print`` from :func:`main`); ``trace`` also echoes every
     received message with its receive time on ``clock`` (used by ``bench/bench_ros2.py``).
-    ``motion_names`` labels segments with command names (see :func:`kinematics.motion_names`);
+    ``postures`` are the high-level commands it models (:func:`kinematics.postures` of the
+    config; None: the packaged config's); ``motion_names`` labels segments with command names
+    (see :func:`kinematics.motion_names`);
     ``keep_segments=None`` keeps every segment (for ``--plot``).
     """
 
@@ -79,7 +82,7 @@ class PupperSim(NodeOwner):
         namespace: str = "",
         rate_hz: float = 10.0,
         stale_after_s: float = STALE_AFTER_S,
-        wave_s: float = WAVE_S,
+        postures: dict[str, PostureSpec] | None = None,
         motion_names: dict | None = None,
         keep_segments: int | None = KEEP_SEGMENTS,
         echo: Callable[[str], None] | None = print,
@@ -93,7 +96,7 @@ class PupperSim(NodeOwner):
         self._echo = echo
         self._trace = trace
         self.model = KinematicModel(start_s=clock.now(), stale_after_s=stale_after_s,
-                                    wave_s=wave_s, motion_names=motion_names,
+                                    postures=postures, motion_names=motion_names,
                                     keep_segments=keep_segments)
         self.twists_received = 0
         self.nonzero_twists_received = 0
@@ -160,7 +163,7 @@ class PupperSim(NodeOwner):
         last = self.model.last_segment()
         if last is not None and last.kind == "ignored" and last.index != self._announced:
             self._announced = last.index  # once per ignored motion, not per re-send
-            self._say(IGNORED_SITTING_MESSAGE.format(label=last.label))
+            self._say(IGNORED_MESSAGE.format(reason=last.reason, label=last.label))
 
     def _on_high_level(self, msg: Any, info: Any) -> None:
         now = self._arrival(info)
@@ -171,7 +174,7 @@ class PupperSim(NodeOwner):
             self._say(f"recv high_level t={now:.6f} data={data}")
         if not accepted:
             self._say(f"ignored unknown high-level command {data[:40]!r} "
-                      f"(expected SIT, STAND, WAVE or STOP)")
+                      f"(expected {', '.join(self.model.known)}; a config adds one: --config FILE)")
         self._publish(self.model.pose(now))
 
     def _on_timer(self) -> None:
