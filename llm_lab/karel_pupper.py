@@ -8,7 +8,7 @@ first) through the ROS 2 bridge; real drives a Pupper v3 through its own interfa
 controller, cmd_vel_mux, animations: the robots.pupper-v3 section of commands_config.json) - only
 under instructor supervision, after the simulator works (see README.md, "On the real robot"). Each method runs one command to
 completion, with its timeout and STOP fallback, using the speeds in commands_config.json. A
-command that file adds has its method too: LIE_DOWN -> robot.lie_down().
+command that file adds has its method too: LIE_DOWN -> robot.lie_down(), or robot.do("LIE_DOWN").
 """
 
 import _pupper_path  # noqa: F401
@@ -26,11 +26,3 @@ class KarelPupper(_KarelPupper):
         if "config" not in options:
             options["config"] = load_lab_config()
         super().__init__(mode, **options)
-
-    def __getattr__(self, name):
-        # robot.lie_down() for a command commands_config.json adds, with no code change for it.
-        config = self.__dict__.get("config")
-        if config is not None and not name.startswith("_") and config.is_enabled(name.upper()):
-            return lambda: self.run([name.upper()])
-        raise AttributeError(f"KarelPupper has no method {name!r} (and commands_config.json no "
-                             f"command {name.upper()})")

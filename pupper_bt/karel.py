@@ -33,6 +33,9 @@ Mode = Literal["mock", "sim", "real"]
 class KarelPupper:
     """A robot you call methods on: ``robot.stand(); robot.move_forward(); robot.sit()``.
 
+    A command the config adds has its method too (LIE_DOWN: ``robot.lie_down()``), and
+    ``robot.do("LIE_DOWN")`` runs any enabled command by name.
+
     Each call blocks until the command finished, failed or timed out, and returns its
     ExecutionReport. Nothing is connected until the first command (constructors have no side
     effects). Mock mode runs in simulated time, so it prints at once; sim and real run in real time.
@@ -151,6 +154,23 @@ class KarelPupper:
         """What the robot was told during the latest run, even if it was interrupted."""
         return tuple(self.backend.events[self._first_event:])
 
+    def do(self, command: Command | str) -> ExecutionReport:
+        """Run one command by name, built-in or added by the config: ``robot.do("LIE_DOWN")``.
+
+        ``lie_down`` and ``"lie down"`` name it too. A name the config does not enable is a
+        ConfigError (one line) and nothing runs, as for :meth:`run`."""
+        return self.run([_command_name(command)])
+
+    def __getattr__(self, name: str) -> Callable[[], ExecutionReport]:
+        # robot.lie_down() for a command the config adds, as robot.sit() is for SIT: the same
+        # method style for every command, with no code for any one of them. Only attributes
+        # Python did not find land here, so the methods below always win.
+        config = self.__dict__.get("config")
+        if config is not None and not name.startswith("_") and config.is_enabled(name.upper()):
+            return lambda: self.do(name)
+        raise AttributeError(f"KarelPupper has no method {name!r} (and the commands config no "
+                             f"command {name.upper()})")
+
     def stand(self) -> ExecutionReport:
         return self.run([Command.STAND])
 
@@ -189,6 +209,12 @@ class KarelPupper:
 
     def __exit__(self, *exc) -> None:
         self.close()
+
+
+def _command_name(command: Command | str) -> str:
+    if isinstance(command, Command):
+        return command.value
+    return "_".join(str(command).split()).upper()
 
 
 def execute_commands(robot: KarelPupper, commands: Plan | Iterable[Command | str]) -> ExecutionReport:

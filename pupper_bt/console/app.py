@@ -120,6 +120,8 @@ def create_app(
             pose = None
         if pose is not None:
             pose = {k: pose.get(k) for k in ("x_m", "y_m", "theta_rad", "state", "time_s")}
+            # Drawn in the config's colour for the state, as the RViz marker is.
+            pose["colour"] = session.robot.config.colour(str(pose.get("state")))
         return {"type": "frame", "seq": seq, "t": clock.now(), "pose": pose,
                 "run": session.snapshot(), "running": session.running,
                 "controller": room.controller is not None, "pages": len(room.clients)}

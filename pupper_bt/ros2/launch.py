@@ -44,9 +44,10 @@ def _parse_args(argv: Sequence[str] | None, *, sim: bool, prog: str) -> argparse
         parser.add_argument("--plot", metavar="FILE", type=Path,
                             help="draw the session's path to FILE (.svg or .png) on exit "
                                  "(pip install 'pupper_bt[plot]')")
-        parser.add_argument("--config", metavar="FILE", type=Path,
-                            help="commands_config.json whose high-level commands are the postures "
-                                 "modelled and whose motions name the segments")
+    parser.add_argument("--config", metavar="FILE", type=Path, help=(
+        "commands_config.json whose high-level commands are the postures modelled, whose motions "
+        "name the segments and whose colours the marker draws" if sim
+        else "commands_config.json whose colours the marker draws"))
     args = parser.parse_args(strip_ros_args(sys.argv[1:] if argv is None else argv))
     if sim and not (0 < args.rate <= 1000):
         parser.error("--rate must be between 0 and 1000 Hz")
@@ -62,14 +63,15 @@ def _build(args: argparse.Namespace, *, sim: bool, marker: bool, echo) -> list:
     from .marker_node import PupperMarker  # rclpy message types: only when a node is built
 
     nodes: list = []
+    config = load_config(args.config)
     if sim:
-        config = load_config(args.config)
         nodes.append(PupperSim(
             clock=MonotonicClock(), namespace=args.namespace, rate_hz=args.rate,
             postures=postures(config), motion_names=motion_names(config), echo=echo, trace=args.trace,
             keep_segments=None if args.plot is not None else KEEP_SEGMENTS))
     if marker:
-        nodes.append(PupperMarker(namespace=args.namespace, frame_id=args.frame_id, echo=echo))
+        nodes.append(PupperMarker(namespace=args.namespace, frame_id=args.frame_id, config=config,
+                                  echo=echo))
     return nodes
 
 

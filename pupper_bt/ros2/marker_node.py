@@ -4,8 +4,10 @@ A separate node, as in the lab's package (``ros2 run llm_pupper_sim pupper_marke
 simulator never waits on visualisation. It subscribes (relative to ``--namespace``)
 ``/pupper/sim_pose`` (geometry_msgs/Pose2D) and ``/pupper/sim_state`` (std_msgs/String, JSON; only
 for the colour of the state) and publishes, for every pose, ``/pupper/marker``
-(visualization_msgs/Marker): an arrow at the pose in ``--frame-id`` (default ``odom``), green
-standing, blue sitting, yellow waving, red stopped. It prints ``Pupper RViz marker node started.``
+(visualization_msgs/Marker): an arrow at the pose in ``--frame-id`` (default ``odom``) in the
+colour the commands config gives the state (``colour``; packaged: green standing, blue sitting,
+yellow waving, red stopped; a config-added posture without one gets a colour derived from its
+name, see ``CommandConfig.colour``). It prints ``Pupper RViz marker node started.``
 
 ``python -m pupper_bt.sim`` runs this node in the simulator's process (``--no-marker`` to leave
 it out); the lab package's launch file starts it as its own process.
@@ -20,23 +22,26 @@ from typing import Any, Callable
 from .runtime import (MARKER_TOPIC, SIM_POSE_TOPIC, SIM_STATE_TOPIC, NodeOwner, normalise_namespace,
                       reliable_qos)
 
-__all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "STATE_COLOURS"]
+__all__ = ["PupperMarker", "MARKER_STARTED_MESSAGE", "rgba"]
 
 MARKER_STARTED_MESSAGE = "Pupper RViz marker node started."
 
-STATE_COLOURS = {  # RGBA
-    "STAND": (0.1, 0.8, 0.1, 1.0),
-    "SIT": (0.1, 0.4, 1.0, 1.0),
-    "WAVE": (1.0, 0.8, 0.0, 1.0),
-    "STOP": (0.9, 0.1, 0.1, 1.0),
-}
+
+def rgba(colour: str) -> tuple[float, float, float, float]:
+    """``#rrggbb`` as the (r, g, b, a) floats a Marker carries, opaque."""
+    return (*(int(colour[i:i + 2], 16) / 255.0 for i in (1, 3, 5)), 1.0)  # type: ignore[return-value]
 
 
 class PupperMarker(NodeOwner):
     """Turns poses into RViz markers. Construction does nothing; :meth:`open` creates the node."""
 
-    def __init__(self, *, namespace: str = "", frame_id: str = "odom",
+    def __init__(self, *, namespace: str = "", frame_id: str = "odom", config: Any = None,
                  echo: Callable[[str], None] | None = print) -> None:
+        if config is None:
+            from ..commands import load_config
+
+            config = load_config()
+        self._config = config  # the CommandConfig whose colours the states are drawn in
         self.namespace = normalise_namespace(namespace)
         self.frame_id = frame_id
         self._echo = echo
@@ -93,6 +98,6 @@ class PupperMarker(NodeOwner):
         marker.pose.orientation.z = math.sin(theta_rad / 2.0)
         marker.pose.orientation.w = math.cos(theta_rad / 2.0)
         marker.scale.x, marker.scale.y, marker.scale.z = 0.30, 0.08, 0.08
-        r, g, b, a = STATE_COLOURS.get(self.state, (0.5, 0.5, 0.5, 1.0))
+        r, g, b, a = rgba(self._config.colour(self.state))
         marker.color.r, marker.color.g, marker.color.b, marker.color.a = r, g, b, a
         return marker

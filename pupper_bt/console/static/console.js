@@ -210,7 +210,7 @@
     const px = sx(pose.x_m, pose.y_m), py = sy(pose.x_m, pose.y_m);
     const heading = pose.theta_rad;
     g.save(); g.translate(px, py); g.rotate(-heading);
-    g.fillStyle = pose.state === "STOP" ? "#d00" : pose.state === "SIT" ? "#a6c" : "#2a6";
+    g.fillStyle = pose.colour || "#888";  // the commands config's colour for the state
     g.beginPath(); g.moveTo(0, -18); g.lineTo(11, 12); g.lineTo(0, 6); g.lineTo(-11, 12); g.closePath(); g.fill();
     g.restore();
     g.fillStyle = "#333"; g.font = "13px sans-serif"; g.fillText(pose.state, px + 14, py - 10);
