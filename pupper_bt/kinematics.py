@@ -47,9 +47,10 @@ import logging
 import math
 from collections import deque
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Mapping
+from typing import Mapping
 
 from .command_spec import Command
+from .postures import IGNORED_MESSAGE, START_POSTURE, Posture, PostureSpec, packaged_postures, postures
 
 __all__ = ["Posture", "PostureSpec", "postures", "START_POSTURE", "Pose", "Segment", "KinematicModel",
            "STALE_AFTER_S", "KEEP_SEGMENTS", "wrap_angle", "body_frame", "motion_names",
@@ -59,46 +60,6 @@ log = logging.getLogger("pupper_bt")
 
 STALE_AFTER_S = 0.5
 KEEP_SEGMENTS = 64    # recent segments kept (a plan has at most 64 commands: config max_commands)
-#: A posture is named by the high-level command that sets it: ``Posture.SIT is Command.SIT``, and
-#: ``Posture("LIE_DOWN")`` for one a config adds.
-Posture = Command
-#: Where the robot starts, and where a gesture returns to: the real Pupper stands up when powered.
-START_POSTURE = Command.STAND
-# What both simulators print once per ignored motion; ``reason`` is the posture's state_word.
-IGNORED_MESSAGE = "ignored: {reason} ({label}); the robot moves only after " + START_POSTURE.value
-
-
-@dataclass(frozen=True)
-class PostureSpec:
-    """What one high-level command does to the modelled robot (from its config spec).
-
-    ``gesture_s`` is None for a held posture, else how long the gesture lasts before the robot
-    stands again; ``blocks_motion``: velocity is ignored while in it, for ``state_word``."""
-
-    name: str
-    gesture_s: float | None = None
-    blocks_motion: bool = False
-    state_word: str = ""
-
-
-def postures(config: Any = None) -> dict[str, PostureSpec]:
-    """{high-level string: PostureSpec} for a CommandConfig's high-level commands (the packaged
-    config when None). STAND is always there: the robot starts in it."""
-    if config is None:
-        from .commands import load_config  # the packaged file, read once
-
-        config = load_config()
-    table = {START_POSTURE.value: PostureSpec(name=START_POSTURE.value, state_word="standing")}
-    for name, spec in config.commands.items():
-        if spec.kind != "high_level":
-            continue
-        key = (spec.high_level or name.value).upper()
-        table[key] = PostureSpec(
-            name=key, gesture_s=spec.duration_s if spec.posture == "gesture" else None,
-            blocks_motion=spec.blocks_motion, state_word=spec.state_word or Command(key).spoken)
-    return table
-
-
 def wrap_angle(theta_rad: float) -> float:
     """Heading in (-pi, pi]: a half turn either way reads +3.14, as ROS tools print it."""
     wrapped = (theta_rad + math.pi) % (2.0 * math.pi) - math.pi
@@ -228,7 +189,7 @@ class KinematicModel:
                  keep_segments: int | None = KEEP_SEGMENTS) -> None:
         if stale_after_s <= 0:
             raise ValueError("stale_after_s must be positive")
-        table = dict(postures) if postures is not None else _packaged_postures()
+        table = dict(postures) if postures is not None else packaged_postures()
         table.setdefault(START_POSTURE.value, PostureSpec(name=START_POSTURE.value))
         if any(p.gesture_s is not None and p.gesture_s < 0 for p in table.values()):
             raise ValueError("a gesture's length must not be negative")
@@ -471,13 +432,3 @@ def motion_names(config) -> dict[tuple[float, float], str]:
         if spec.kind == "motion":
             names[(spec.linear_x_mps, spec.angular_z_radps)] = str(name)
     return names
-
-
-_PACKAGED: dict[str, PostureSpec] | None = None
-
-
-def _packaged_postures() -> dict[str, PostureSpec]:
-    global _PACKAGED
-    if _PACKAGED is None:
-        _PACKAGED = postures()
-    return dict(_PACKAGED)

@@ -193,3 +193,31 @@ def test_colours_come_from_the_config_or_the_name():
     derived = config.colour("LIE_DOWN")
     assert derived == load_config().colour("LIE_DOWN") and len(derived) == 7   # the same every run
     assert config.colour("LIE_DOWN") != config.colour("ROLL_OVER")
+
+
+@pytest.mark.parametrize("field, value, says", [
+    ("blocks_motion", True, "only a high-level command has a posture: remove blocks_motion"),
+    ("posture", "gesture", "only a high-level command has a posture: remove posture"),
+])
+def test_posture_fields_belong_to_high_level_commands_only(tmp_path, field, value, says):
+    from pupper_bt import ConfigError
+
+    data = json.loads(DEFAULT_CONFIG_PATH.read_text(encoding="utf-8"))
+    data["commands"]["MOVE_FORWARD"][field] = value
+    (tmp_path / "bad.json").write_text(json.dumps(data), encoding="utf-8")
+    with pytest.raises(ConfigError, match=says):
+        load_config(tmp_path / "bad.json")
+
+
+def test_a_config_gesture_is_timed_then_the_robot_stands_again(tmp_path):
+    data = json.loads(DEFAULT_CONFIG_PATH.read_text(encoding="utf-8"))
+    data["commands"]["BOW"] = {"kind": "high_level", "duration_s": 1.5, "timeout_s": 3.0,
+                               "posture": "gesture", "phrases": ["take a bow"]}
+    (tmp_path / "bow.json").write_text(json.dumps(data), encoding="utf-8")
+    clock = FakeClock()
+    sim = SimBackend(clock=clock, config=load_config(tmp_path / "bow.json"))
+    robot = KarelPupper(mode="mock", config=sim.config, clock=clock, backend=sim)
+    robot.sit()
+    assert robot.bow().ok and sim.pose.state == "STAND" and sim.pose.blocked is None
+    (bow,) = [s for s in sim.segments() if s.label == "BOW"]
+    assert bow.duration_s == pytest.approx(1.5)
