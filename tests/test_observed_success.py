@@ -15,12 +15,14 @@ from pupper_bt.karel import KarelPupper
 
 
 def test_the_in_process_simulator_fails_a_high_level_command_it_does_not_know(tmp_path):
+    # The plan's config adds LIE_DOWN; the simulator's (the packaged one) does not model it. (A
+    # simulator given the same config models it: tests/test_config_command.py.)
     data = json.loads(DEFAULT_CONFIG_PATH.read_text())
     data["commands"]["LIE_DOWN"] = {"kind": "high_level", "duration_s": 1.0, "timeout_s": 3.0}
     path = tmp_path / "commands_config.json"
     path.write_text(json.dumps(data))
     config, clock = load_config(path), FakeClock()
-    robot = KarelPupper(backend=make_backend("sim", clock=clock, config=config, echo=None),
+    robot = KarelPupper(backend=make_backend("sim", clock=clock, config=load_config(), echo=None),
                         clock=clock, config=config)
     report = robot.run(["STAND", "LIE_DOWN", "SIT"])
     assert report.status == "FAILURE"
