@@ -12,6 +12,7 @@ because CI installs the extra and must run them.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 
@@ -23,6 +24,7 @@ from tests.conftest import ROOT, run_cli
 from local_llm_server import LocalLLMServer, local_llm_missing
 
 ALLOWED = {c.value for c in Command}
+LOADED_MACHINE_DEADLINE_S = 240.0
 UTTERANCES = ["turn left and sit", "run into the wall", "can you say hello?"]
 
 
@@ -39,6 +41,9 @@ def local_llm():
 
 def test_model_answers_in_the_schema_with_allowed_commands_only(local_llm):
     parser = OpenAICompatibleParser(base_url=local_llm.base_url, read_timeout_s=120.0)
+    # A 270M model on 2 busy cores can take longer than the 30 s a user gets by default; this
+    # test is about the contract, not the speed (that is bench/bench_parsers.py's).
+    parser.http = dataclasses.replace(parser.http, deadline_s=LOADED_MACHINE_DEADLINE_S)
     max_commands = load_config().max_commands
     for text in UTTERANCES:
         raw = parser.respond(text)
@@ -61,6 +66,7 @@ def test_model_answers_in_the_schema_with_allowed_commands_only(local_llm):
 
 def test_cli_with_the_openai_parser_runs_on_the_mock_backend(local_llm):
     result = run_cli("--parser", "openai", "--llm-url", local_llm.base_url, "--backend", "mock",
+                     "--llm-timeout", f"{LOADED_MACHINE_DEADLINE_S:g}",
                      "--text", "turn left and sit", "--json", "--no-history", timeout=300,
                      cwd=ROOT)
     assert result.returncode in (0, 1), result.stderr
