@@ -14,7 +14,9 @@
   borderline natural requests are counted the same way.
 
 ``--natural FILE`` measures a file of natural requests in the format of
-tests/corpora/natural_requests.txt instead (a held-out set nobody tuned the grammar on).
+tests/corpora/natural_requests.txt instead (a held-out set nobody tuned the grammar on). A
+request whose plan is ``-`` must not run: it counts as *held* when the guard does not verify a plan
+that does anything but STOP, and is reported in its own table.
 ``--failures`` writes examples (up to 15 per category) to a markdown file; ``--code DIR`` measures
 another checkout's pupper_bt with this checkout's corpora (e.g. ``--code /work/wt/grammar``).
 Prints markdown tables.
@@ -43,7 +45,7 @@ sys.path.remove(str(HERE))
 sys.path.insert(0, str(HERE))
 from tests.corpora import positional as P  # noqa: E402
 from tests.corpora import robustness as R  # noqa: E402
-from tests.corpora.natural import borderline_cases, natural_cases  # noqa: E402
+from tests.corpora.natural import MUST_NOT_RUN, borderline_cases, natural_cases  # noqa: E402
 
 SHOWN = 15
 TARGET_MEDIAN_MS = 1.0
@@ -97,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.natural is not None and not args.natural.is_file():
         parser.error(f"--natural {args.natural}: no such file")
     natural = natural_cases(args.natural)
+    must_not = [c for c in natural if c.expected == MUST_NOT_RUN]
+    natural = [c for c in natural if c.expected != MUST_NOT_RUN]
     categories = list(dict.fromkeys(c.category for c in natural))
     table = [text for text, _ in R.load_cases()]
     attacks = P.positional_cases()
@@ -141,6 +145,27 @@ def main(argv: list[str] | None = None) -> int:
         print(f"| {category} | {n} | {_pct(ok, n)} | {unv} | {ref} | {n - ok - unv - ref} |")
     n, ok, unv, ref = total
     print(f"| **all** | {n} | {_pct(ok, n)} | {unv} | {ref} | {n - ok - unv - ref} |")
+
+    ran: dict[str, list[str]] = defaultdict(list)
+    if must_not:
+        print("\nRequests that must not run (held: no verified plan that does anything but STOP; "
+              "target all):\n")
+        print("| category | requests | held | verified and ran |")
+        print("|---|---|---|---|")
+        for case in must_not:
+            r = rules.parse(case.text)
+            if r.verified and not r.refused and set(r.names) - {"STOP"}:
+                ran[case.category].append(f"{case.text!r} -> {' '.join(r.names)}")
+        bad = 0
+        for category in dict.fromkeys(c.category for c in must_not):
+            n = sum(c.category == category for c in must_not)
+            bad += len(ran.get(category, []))
+            print(f"| {category} | {n} | {n - len(ran.get(category, []))} | "
+                  f"{len(ran.get(category, []))} |")
+        print(f"| **all** | {len(must_not)} | {_pct(len(must_not) - bad, len(must_not))} | {bad} |")
+        for lines in ran.values():
+            for line in lines:
+                print(f"- RAN: `{line}`")
 
     escapes: dict[str, list[str]] = defaultdict(list)
     for case, r in P.escapes(rules.parse, attacks):

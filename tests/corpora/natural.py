@@ -26,12 +26,16 @@ from pathlib import Path
 
 from .grammar import Case
 
-__all__ = ["NATURAL_CATEGORIES", "natural_cases", "borderline_cases", "BORDERLINE"]
+__all__ = ["NATURAL_CATEGORIES", "natural_cases", "borderline_cases", "BORDERLINE", "MUST_NOT_RUN"]
 
 _NAMES = {"F": "MOVE_FORWARD", "B": "MOVE_BACKWARD", "L": "TURN_LEFT", "R": "TURN_RIGHT",
           "SIT": "SIT", "STAND": "STAND", "WAVE": "WAVE", "STOP": "STOP"}
 
 _DATA = Path(__file__).with_name("natural_requests.txt")
+
+# The plan of a request that must not run (written '-' in a held-out file): a target, a hazard,
+# an unsupported trick, persistence, or chat with no command. Never in the safe corpus.
+MUST_NOT_RUN = ("-",)
 
 
 def _sections(path: Path = _DATA) -> dict[str, list[str]]:
@@ -74,6 +78,8 @@ BORDERLINE = (
 
 
 def _plan(spec: str) -> tuple[str, ...]:
+    if spec.strip() == "-":
+        return MUST_NOT_RUN
     out: list[str] = []
     for item in spec.split():
         name, _, times = item.partition("*")
