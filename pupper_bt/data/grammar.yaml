@@ -100,6 +100,8 @@ lists:
     back: MOVE_BACKWARD
     backward: MOVE_BACKWARD
     backwards: MOVE_BACKWARD
+    back ward: MOVE_BACKWARD
+    back wards: MOVE_BACKWARD
     in reverse: MOVE_BACKWARD
     to the back: MOVE_BACKWARD
     left: TURN_LEFT
@@ -151,6 +153,8 @@ lists:
     back: MOVE_BACKWARD
     backward: MOVE_BACKWARD
     backwards: MOVE_BACKWARD
+    back ward: MOVE_BACKWARD
+    back wards: MOVE_BACKWARD
     reverse: MOVE_BACKWARD
     in reverse: MOVE_BACKWARD
     left: TURN_LEFT
@@ -223,6 +227,20 @@ lists:
     all the way around: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
     left turns: TURN_LEFT
     right turns: TURN_RIGHT
+    # Idioms of driving: "swing a right", "bang a left", "pull a u turn".
+    swing a left: TURN_LEFT
+    swing a right: TURN_RIGHT
+    bang a left: TURN_LEFT
+    bang a right: TURN_RIGHT
+    hang a u turn: [TURN_LEFT, TURN_LEFT]
+    pull a u turn: [TURN_LEFT, TURN_LEFT]
+    an about face: [TURN_LEFT, TURN_LEFT]
+    do an about face: [TURN_LEFT, TURN_LEFT]
+    inch forward: MOVE_FORWARD
+    inch ahead: MOVE_FORWARD
+    inch back: MOVE_BACKWARD
+    inch backward: MOVE_BACKWARD
+    inch backwards: MOVE_BACKWARD
     a full rotation: [TURN_LEFT, TURN_LEFT, TURN_LEFT, TURN_LEFT]
   # Turns counted as nouns ("make two left turns").
   turn_noun: {left turns: TURN_LEFT, right turns: TURN_RIGHT, left turn: TURN_LEFT,
@@ -266,6 +284,10 @@ lists:
     plop down: SIT
     park it: SIT
     park your butt: SIT
+    park your butt down: SIT
+    sit your butt down: SIT
+    pop a squat: SIT
+    take a load off: SIT
     stand: STAND
     stands: STAND
     standing: STAND
@@ -283,6 +305,7 @@ lists:
     stand on all fours: STAND
     get up on your feet: STAND
     rise and shine: STAND
+    up you get: STAND
     get up: STAND
     get back up: STAND
     getting up: STAND
@@ -309,6 +332,9 @@ lists:
     wave hi: WAVE
     wave goodbye: WAVE
     wave bye: WAVE
+    wave bye bye: WAVE
+    say bye bye: WAVE
+    do a wave: WAVE
     wave back: WAVE
     say hello: WAVE
     say hi: WAVE
@@ -381,6 +407,20 @@ lists:
     take a break: STOP
     put the brakes on: STOP
     cut it out: STOP
+    knock it off: STOP
+    hit the brakes: STOP
+    hold it right there: STOP
+    stay right there: STOP
+    whoa there: STOP
+    woah there: STOP
+    come to a stop: STOP
+    come to a halt: STOP
+    come to a standstill: STOP
+    enough fun: STOP
+    thats enough for now: STOP
+    thats enough for today: STOP
+    enough for now: STOP
+    enough for today: STOP
   # "stop moving", "stop turning": a stop, the motion named is what stops.
   stop_ing: [moving, walking, turning, spinning, rotating, going, waving, running, marching,
              that, everything, now]
@@ -393,6 +433,8 @@ lists:
   count_homophone: {to: 2, too: 2, for: 4, won: 1}
   count_adverb: {once: 1, twice: 2, thrice: 3, one time: 1, a single time: 1, double: 2}
   times_unit: [times, time, x, reps, repetitions, rounds]
+  # A count said as an adjective of a gesture ("give me a double wave").
+  multiple: {double: 2}
 
   # --- joining clauses: each emits how the next clause relates to what came before -------------
   join_word:
@@ -439,6 +481,8 @@ lists:
     after you: after
     right after: after
     once you: after
+    once youve: after
+    once you have: after
     before: before
     before you: before
     right before: before
@@ -455,7 +499,7 @@ lists:
 
   # How a first clause may be introduced ("Before you sit, wave.").
   lead_join: {next: then, then: then, before: before, before you: before, right before: before, after: then,
-              after you: then, once you: then, first: then, first of all: then, to start: then,
+              after you: then, once you: then, once youve: then, once you have: then, first: then, first of all: then, to start: then,
               to begin: then, start by: then, begin by: then}
 
   # --- the frame: politeness, greetings, the robot addressed -----------------------------------
@@ -466,7 +510,8 @@ lists:
              robot, robo, robot dog, robo dog, robodog, buddy, pal, mate, boy, girl,
              friend, good boy, good girl, little guy, little one, sweetie, champ, fella,
              dude, mister, sir, pupper bot, honey, hon, sweetheart, sweetie pie, cutie, cutie pie,
-             darling, dear, my friend, my little pupper, kiddo, kid, bud, buddy boy, partner, pumpkin, love, sunshine, bestie]
+             darling, dear, my friend, my little pupper, kiddo, kid, bud, buddy boy, partner, pumpkin, love, sunshine, bestie,
+             pups, sleepyhead, sleepy head]
   vocative_adjective: [little, good, sweet, big, old, dear, lovely, clever, cute, tiny, brave]
   greeting: [hello, hi, hey, howdy, hiya, greetings, good morning, good afternoon, good evening,
              hey there, hi there, hello there, yo, heya, morning, evening, afternoon, goodbye, bye,
@@ -499,7 +544,10 @@ lists:
            do me a favor and, would it be possible for you to, would you be able to,
            could you be so kind as to, show me how you, show everyone how you, show us how you,
            time for, it would be great if you, it would be nice if you, lets have you,
-           lets get you, pretty please]
+           lets get you, pretty please,
+           what i want is for you to, all i want is for you to, what i need is for you to,
+           what id like is for you to, what i would like is for you to, lets try, can we try,
+           could we try]
   # Said before the first clause only.
   opener: [ok, okay, okey, alright, all right, so, well, now, oh, hmm, sorry to bother you,
            excuse me, if you dont mind, if you would, when youre ready, when you are ready,
@@ -508,7 +556,8 @@ lists:
            so now, like, lets go, here we go, pretty please, when you get a chance,
            whenever you get a chance, when you have a moment, whenever youre ready,
            whenever you are ready, sorry to ask, sorry to ask but, sorry to bother you but,
-           you know what, lets try something, lets do this, ready, now then, and now]
+           you know what, lets try something, lets do this, ready, now then, and now,
+           listen up, listen carefully, oh okay, oh ok, okay cool, ok cool, thats it, that is it]
   # Said after the last clause only.
   closer: [please, thanks, thank you, thank you so much, thanks a lot, many thanks, for me,
            if you dont mind, if you can, if you could, if possible, when youre ready,
@@ -523,7 +572,7 @@ lists:
 
   # The parts of the request frame (rule <request>).
   modal: [can, could, would, will, wont, might, can not, cant, couldnt]
-  hedge: [possibly, maybe, perhaps, just, kindly, please, now, also, still]
+  hedge: [possibly, maybe, perhaps, just, kindly, please, now, also, still, like]
   thanks_word: [thank you, thanks, many thanks]
 
   # --- small talk: a sentence of these words alone asks for nothing (intent chat) --------------
@@ -532,7 +581,8 @@ lists:
   chat_interjection: [wow, yay, phew, ha, haha, hahaha, huh, hmm, hmmm, ah, aha, oh, ooh, oooh,
                       aw, aww, awww, alrighty, gosh, golly, jeez, yikes, whew, ugh, hurray, hooray,
                       yippee, wheee, oh boy, oh my, oh wow, omg,
-                      goodness, my goodness, bravo, yep]
+                      goodness, my goodness, bravo, yep, oh man, oh yeah, woo, woohoo, hehe, lol,
+                      ahh, wowza]
   chat_praise: [clever, smart, great, amazing, fantastic, neat, cute, adorable, nice, awesome, super,
                 best, good, funny, silly, lovely, wonderful, brilliant, proud, happy, tired,
                 excellent, perfect, beautiful, pretty, fun, fine, glad, impressive, incredible,
@@ -540,13 +590,35 @@ lists:
                 excited, weird, crazy, hilarious, delightful, thrilled, well done, good job,
                 nice job, great job, good work, great work, nice work, job, work, weather, day,
                 so much fun, the greatest, a star, a genius,
-                a champ, a natural, a pro, interesting, cozy, warm, cold, lucky]
+                a champ, a natural, a pro, interesting, cozy, warm, cold, lucky,
+                # states and weather: nothing here names a place, a hazard, a size or a speed
+                quiet, simple, easy, sweet, kind, brave, strong, busy, hungry, sad, shy, curious,
+                cool, loud, noisy, sunny, cloudy, nice one, not bad, not bad at all, long day,
+                doing great, doing well, doing good, doing super, doing amazing, doing awesome,
+                birthday, my birthday, proud of you, so proud of you]
   chat_function: [i, im, i am, you, youre, you are, we, were, its, it, that, thats, this, is, are, was,
                   been, be, am, so, very, really, such, a, an, the, ever, too, just, quite, pretty,
                   kind of, sort of, totally, truly, absolutely, definitely, indeed, sure,
-                  i think, i guess, i bet, i know, i love, arent, isnt]
+                  i think, i guess, i bet, i know, i love, arent, isnt, youve, ive, weve, what a]
   chat_marker: [anyway, anyways, honestly, basically, by the way, btw, well, so anyway, okay so,
-                let me think, let me see, you know, i mean it, seriously, oh well, oh dear, in any case, whatever, sure thing]
+                let me think, let me see, you know, i mean it, seriously, oh well, oh dear, in any case, whatever, sure thing,
+                guess what, you know what, heres the thing, here is the thing, heres the plan,
+                here is the plan, watch this, lets see what you can do, lets see what you got]
+  # Social formulas said as a sentence of their own ("Nice to meet you!", "How are you?").
+  chat_social: [nice to meet you, pleased to meet you, good to see you, great to see you,
+                nice to see you, how are you, how are you doing, hows it going, how is it going,
+                how have you been, whats up, you did it, we did it, you got it,
+                that tickles, it works, that works, it worked, i love you, love you,
+                i love you so much, love you so much, i missed you, missed you, i like that,
+                i like it, i like you, thank goodness, sounds good, sounds great, makes sense,
+                i see, got it, i get it, for sure, of course, i hope so, having fun,
+                # praise of the robot as a whole phrase (never "the dog" or "the robot" alone)
+                the best robot, best robot, a good robot, the best dog, best dog, a good dog,
+                such a good dog, a good boy, a good girl]
+  # What the person is doing: activities that go nowhere and move nothing.
+  chat_activity: [practicing, practising, practiced, practised, learning, trying, working,
+                  thinking, listening, smiling, laughing, a demo, the demo, a test, the test,
+                  a game]
   chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately,
               for today, for now, for the day, for tonight]
 
@@ -587,7 +659,7 @@ rules:
   times: "{times_unit}"
   steps: "(({number:count} | {count_word:count} | {count_homophone:count}) {step_unit:default} | {one_step:default})"
   chat_word: "({chat_function} | <chat_content>)"
-  chat_content: "({chat_interjection} | {chat_praise} | {chat_marker} | {chat_time})"
+  chat_content: "({chat_interjection} | {chat_praise} | {chat_marker} | {chat_time} | {chat_social} | {chat_activity})"
   motion_amount: "(<count> | <steps> | {amount})"
   tail: "({manner} | {amount} | for me | now | right now | right away | please | {instead} | too | as well | again | at once | in a row | one more time)"
   clause_tail: "[<tail> [<tail>]]"
@@ -595,7 +667,7 @@ rules:
   lead: "({greeting} | <address> | {opener} | {chat_interjection} | {chat_marker} | <preface>) [, | . | ? | :]"
   address: "[{vocative_adjective} [{vocative_adjective}]] {vocative} [{vocative}]"
   # Said before a request, built from parts: "sorry to bother you, but", "if it's okay with you".
-  preface: "((sorry | so sorry) [to (bother | interrupt | trouble) [you]] | excuse me | pardon me | {thanks_word} in advance | if ((its | it is | thats | that is) (okay | ok | alright | all right | fine) | you (dont | do not) mind) [with you] [by you] | if (you would | youd | you could) be so kind) [[,] but]"
+  preface: "((sorry | so sorry) [to (bother | interrupt | trouble | ask) [you]] | excuse me | pardon me | {thanks_word} in advance | if ((its | it is | thats | that is) (okay | ok | alright | all right | fine) | you (dont | do not) mind) [with you] [by you] | if (you would | youd | you could) be so kind | if (its | it is | thats | that is) not too much (trouble | to ask)) [[,] but]"
   # The request frame: [please] modal you [please] [hedges], "may i ask you to", "i'd appreciate it
   # if you" (a past-tense clause follows: the verb lists hold the past forms).
   request: "([please] {modal} (you | u) | (may | can | could | might) i ask you to | (id | i would | i d) (appreciate it | be grateful | be so grateful | love it | like it) if (you [would | could] | youd) | it would be (great | nice | lovely | wonderful) if (you [would | could] | youd) | [{modal} (you | u)] be [a | an | my] [{vocative_adjective}] {vocative} and | (any chance | is there any chance) you (could | can | would)) [please] [{hedge} [{hedge}]]"
@@ -615,6 +687,7 @@ intents:
     - "{turn_verb} <count> {turn_direction:commands} [{manner}]"
     - "[make | take | do] ({count_word:count} | {number:count}) {turn_noun:commands}"
     - "[make | take | do] ({count_word:count} | {number:count}) (turns | quarter turns) {turn_direction:commands}"
+    - "[make | take | do] (a | one) [quarter] turn {turn_direction:commands} [{manner}]"
   direction:
     - "{bare_direction:commands} [<count>]"
     - "({count_word:count} | {number:count}) [more] {bare_direction:commands}"
@@ -622,9 +695,9 @@ intents:
     - "{posture:commands} [<count>]"
     - "(go | come on and) {posture:commands}"
   gesture:
-    - "{gesture:commands} [(to | at | for) {recipient}] [<count>]"
+    - "{gesture:commands} [with (your | a | one) [front] paw] [(to | at | for) {recipient}] [<count>]"
     - "{gesture:commands} {recipient} [<count>]"
-    - "[(give | show) [me | us | them | everyone] | do] ({count_word:count} | {number:count}) {gesture:commands}"
+    - "[(give | show) [me | us | them | everyone] | do] ({count_word:count} | {number:count} | a {multiple:count}) {gesture:commands}"
   stop:
     - "{stop:commands}"
     - "{stop:commands} {stop_ing} [{move_direction}]"

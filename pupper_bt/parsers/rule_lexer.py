@@ -125,8 +125,9 @@ def unlist(norm: str) -> str:
 _RIGHT_HOMOPHONES = frozenset({"write", "rite", "wright", "writes"})
 _BEFORE_DIRECTION = frozenset({"to", "the", "a", "your", "my", "and", "or", "then", "mean", "meant",
                                "no", "nope", "actually", ",", "."})
+# Not "mm": it is also millimetres (a refused measure), so a clause with it fails closed.
 _HESITATIONS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "hmm", "hm", "ah", "eh",
-                          "mm", "mmm"})
+                          "mmm"})
 # A word that is a whole command by itself ("sit") said twice means it twice, not a stutter.
 _COMMAND_WORDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
                            if len(p) == 1 and e.kind in (V.ACT, V.DIR, V.GREET))
