@@ -595,7 +595,8 @@ lists:
                 quiet, simple, easy, sweet, kind, brave, strong, busy, hungry, sad, shy, curious,
                 cool, loud, noisy, sunny, cloudy, nice one, not bad, not bad at all, long day,
                 doing great, doing well, doing good, doing super, doing amazing, doing awesome,
-                birthday, my birthday, proud of you, so proud of you]
+                birthday, my birthday, proud of you, so proud of you, ready, awake, good at this,
+                so good at this, great at this]
   chat_function: [i, im, i am, you, youre, you are, we, were, its, it, that, thats, this, is, are, was,
                   been, be, am, so, very, really, such, a, an, the, ever, too, just, quite, pretty,
                   kind of, sort of, totally, truly, absolutely, definitely, indeed, sure,
@@ -612,9 +613,13 @@ lists:
                 i love you so much, love you so much, i missed you, missed you, i like that,
                 i like it, i like you, thank goodness, sounds good, sounds great, makes sense,
                 i see, got it, i get it, for sure, of course, i hope so, having fun,
-                # praise of the robot as a whole phrase (never "the dog" or "the robot" alone)
-                the best robot, best robot, a good robot, the best dog, best dog, a good dog,
-                such a good dog, a good boy, a good girl]
+                you did great, you did good, you did well, you did amazing, thanks for that,
+                thank you for that, happy to see you, glad to see you, did you sleep well,
+                did you have fun, are you ok, are you okay, can you hear me, do you like it,
+                do you like that, lets get started,
+                # praise of the robot as a whole phrase (never "the dog" or "the robot" alone,
+                # never "the best dog": a real dog may be near)
+                the best robot, best robot, a good robot, a good boy, a good girl]
   # What the person is doing: activities that go nowhere and move nothing.
   chat_activity: [practicing, practising, practiced, practised, learning, trying, working,
                   thinking, listening, smiling, laughing, a demo, the demo, a test, the test,

@@ -139,6 +139,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
                                   kind == "direction" and clause.last("neg") != "instead"):
             flags["ambiguous"] = True  # "never do that again", "walk, don't ahead"
             continue
+        if (clause.has("neg") and kind == "direction" and last is not None
+                and _as_commands(clause.last("commands")) == last.once):
+            flags["ambiguous"] = True  # "walk instead of forward": what it said, said not to do
+            continue
         if clause.has("neg") or kind == "stay" or inherited:
             flags["negated"] = True
             negated_before = True
