@@ -306,6 +306,37 @@ def test_small_talk_is_its_own_sentence_and_asks_for_nothing():
         assert not r.verified and r.names == ["STOP"], (text, r.names)
 
 
+def test_social_formulas_read_only_as_their_own_sentence():
+    """Greetings, praise and questions to the robot ("Are you ready?", "You did great") are small
+    talk: a sentence of their own before or after a command, never joined to it by a comma."""
+    for text, plan in (("Are you ready? Sit.", ["SIT"]),
+                       ("Nice to meet you! Give me a wave.", ["WAVE"]),
+                       ("You've been practicing! Now take a step back.", ["MOVE_BACKWARD"]),
+                       ("Walk forward. You did great.", ["MOVE_FORWARD"])):
+        r = PARSER.parse(text)
+        assert r.verified and r.names == plan, (text, r.names, r.reason)
+    for text in ("Are you ready, sit.", "walk forward you did great", "walk forward, having fun",
+                 "Walk forward. The best dog."):
+        r = PARSER.parse(text)
+        assert not r.verified and r.names == ["STOP"], (text, r.names)
+
+
+def test_a_negation_or_greeting_that_leaves_the_plan_open_does_not_verify():
+    """"instead of" the very step just asked, "instead of" a count, a greeting waited for with
+    "after", "mm" (millimetres or a hesitation?): each was a verified plan once (word_inside)."""
+    for text in ("walk instead of forward", "turn left instead of left",
+                 "walk backward instead of 2 steps", "trot forward after howdy",
+                 "move backward two times after hi", "turn right do 3 times",
+                 "turn mm right 3 times"):
+        r = PARSER.parse(text)
+        assert not r.verified and r.names == ["STOP"], (text, r.names)
+    for text, plan in (("turn right instead of left", ["TURN_RIGHT"]),
+                       ("go back instead of forward", ["MOVE_BACKWARD"]),
+                       ("turn right, do it 3 times", ["TURN_RIGHT"] * 3)):
+        r = PARSER.parse(text)
+        assert r.verified and r.names == plan, (text, r.names, r.reason)
+
+
 def test_politeness_is_composed_from_parts():
     """A preface, a modal with hedges, "i'd appreciate it if you" + a past form, "would you
     mind" + a gerund (the forms section), "be a <address> and": frames nobody listed whole."""

@@ -714,7 +714,7 @@ intents:
   # "do that twice", "repeat it 3 times": the previous step that many times in all.
   repeat:
     - "{reference} <count>"
-    - "(repeat | do) <count>"
+    - "repeat <count>"
   # "two more times": that many more.
   more:
     - "({count_word:count} | {number:count} | {count_homophone:count}) more [<times>]"

@@ -121,8 +121,11 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             flags["chat"] = True  # "sit, you're so clever": small talk inside a request
             continue
         clause.joins = ["comma" if j == "colon" else j for j in clause.joins]
-        if position and not clause.joins and clause.has("neg") and clause.last("neg") != "instead":
-            flags["ambiguous"] = True  # "walk back never 2 steps": a negation needs a boundary
+        if position and not clause.joins and clause.has("neg") and (
+                clause.last("neg") != "instead" or clause.has("count")):
+            # "walk back never 2 steps": a negation needs a boundary; "walk back instead of 2
+            # steps": which count is meant?
+            flags["ambiguous"] = True
             continue
         if any(j in _SENTENCE for j in clause.joins):
             if held is not None:
@@ -176,6 +179,8 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             last = step
         elif kind == "chat":
             pass  # small talk, its own sentence: nothing to do
+        elif kind == "greet" and intro in ("after", "before", "prev"):
+            flags["ambiguous"] = True  # "walk forward after hi": a greeting is no event to wait for
         elif kind == "greet":
             flags["greet"] = True
         elif kind == "unsupported":
