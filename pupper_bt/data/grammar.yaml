@@ -581,7 +581,7 @@ lists:
   chat_interjection: [wow, yay, phew, ha, haha, hahaha, huh, hmm, hmmm, ah, aha, oh, ooh, oooh,
                       aw, aww, awww, alrighty, gosh, golly, jeez, yikes, whew, ugh, hurray, hooray,
                       yippee, wheee, oh boy, oh my, oh wow, omg,
-                      goodness, my goodness, bravo, yep, oh man, oh yeah, woo, woohoo, hehe, lol,
+                      goodness, my goodness, oh my god, oh my gosh, bravo, yep, oh man, oh yeah, woo, woohoo, hehe, lol,
                       ahh, wowza]
   chat_praise: [clever, smart, great, amazing, fantastic, neat, cute, adorable, nice, awesome, super,
                 best, good, funny, silly, lovely, wonderful, brilliant, proud, happy, tired,
@@ -593,7 +593,7 @@ lists:
                 a champ, a natural, a pro, interesting, cozy, warm, cold, lucky,
                 # states and weather: nothing here names a place, a hazard, a size or a speed
                 quiet, simple, easy, sweet, kind, brave, strong, busy, hungry, sad, shy, curious,
-                cool, loud, noisy, sunny, cloudy, nice one, not bad, not bad at all, long day,
+                cool, loud, noisy, sunny, cloudy, not bad, not bad at all, long day,
                 doing great, doing well, doing good, doing super, doing amazing, doing awesome,
                 birthday, my birthday, proud of you, so proud of you, ready, awake, good at this,
                 so good at this, great at this]
@@ -616,7 +616,11 @@ lists:
                 you did great, you did good, you did well, you did amazing, thanks for that,
                 thank you for that, happy to see you, glad to see you, did you sleep well,
                 did you have fun, are you ok, are you okay, can you hear me, do you like it,
-                do you like that, lets get started,
+                do you like that, lets get started, its me, it is me, its just me,
+                thats my boy, thats my girl, atta boy, attaboy, atta girl, attagirl,
+                whos a good boy, whos a good girl, who is a good boy, who is a good girl,
+                what a good boy, what a good girl, such a good boy, such a good girl,
+                i believe in you, thanks, thank you, thank you so much,
                 # praise of the robot as a whole phrase (never "the dog" or "the robot" alone,
                 # never "the best dog": a real dog may be near)
                 the best robot, best robot, a good robot, a good boy, a good girl]
@@ -692,7 +696,8 @@ intents:
     - "{turn_verb} <count> {turn_direction:commands} [{manner}]"
     - "[make | take | do] ({count_word:count} | {number:count}) {turn_noun:commands}"
     - "[make | take | do] ({count_word:count} | {number:count}) (turns | quarter turns) {turn_direction:commands}"
-    - "[make | take | do] (a | one) [quarter] turn {turn_direction:commands} [{manner}]"
+    - "(make | take | do) (a | one) [quarter] turn {turn_direction:commands} [{manner}]"
+    - "a quarter turn {turn_direction:commands} [{manner}]"
   direction:
     - "{bare_direction:commands} [<count>]"
     - "({count_word:count} | {number:count}) [more] {bare_direction:commands}"
