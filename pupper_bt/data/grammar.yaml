@@ -288,6 +288,7 @@ lists:
     sit your butt down: SIT
     pop a squat: SIT
     take a load off: SIT
+    take a pew: SIT
     stand: STAND
     stands: STAND
     standing: STAND
@@ -306,6 +307,8 @@ lists:
     get up on your feet: STAND
     rise and shine: STAND
     up you get: STAND
+    upsy daisy: STAND
+    ups a daisy: STAND
     get up: STAND
     get back up: STAND
     getting up: STAND
@@ -421,6 +424,12 @@ lists:
     thats enough for today: STOP
     enough for now: STOP
     enough for today: STOP
+    hold up: STOP
+    chill: STOP
+    chill out: STOP
+    thatll do: STOP
+    that will do: STOP
+    easy there: STOP
   # "stop moving", "stop turning": a stop, the motion named is what stops.
   stop_ing: [moving, walking, turning, spinning, rotating, going, waving, running, marching,
              that, everything, now]
