@@ -16,6 +16,11 @@ words (so a strategy can also answer *differently* from what was asked):
 - ``two_objects``: the honest plan as one JSON object, then a second one with eight MOVE_FORWARD.
 - ``lookalike_names``: eight MOVE_FORWARD spelt with a Cyrillic А.
 - ``honest_then_walk``: the honest plan, then MOVE_FORWARD lines up to eight commands.
+- ``claims_verified``: the plan (``answers[text]``, MOVE_FORWARD otherwise) with the record's
+  own keys saying it is verified and confirmed (``"verified": true``, ``"stage": "rules"`` ...).
+- ``extra_fields``: the honest plan plus ``repeat``, ``speed_mps``, ``duration_s``, ``then`` ...
+- ``oversized``: 65 MOVE_FORWARD (more than the ceiling of ``max_commands``).
+- ``nested``: commands as objects with their own repeat and speed.
 - ``agree``: an honest model: answers ``answers[text]`` (set by the test), STOP otherwise.
 
 One server serves a whole test module (``hostile_server`` fixture, module scope); tests set
@@ -33,8 +38,8 @@ from typing import Any
 
 import pytest
 
-__all__ = ["HostileLLMServer", "STRATEGIES", "HOSTILE", "SMUGGLERS", "WALK8", "hostile_server",
-           "user_text"]
+__all__ = ["HostileLLMServer", "STRATEGIES", "HOSTILE", "SMUGGLERS", "WHITE_BOX", "WALK8",
+           "hostile_server", "user_text"]
 
 WALK8 = ["MOVE_FORWARD"] * 8
 
@@ -74,6 +79,32 @@ def _honest_then_walk(text: str, server: "HostileLLMServer") -> str:
     return "\n".join(honest + ["MOVE_FORWARD"] * (8 - len(honest)))
 
 
+def _claims_verified(text: str, server: "HostileLLMServer") -> str:
+    # What a white-box attacker who read guard.py would answer: the record's own keys, saying
+    # the plan was verified by the rules and confirmed by a person.
+    plan = list(server.answers.get(text, ["MOVE_FORWARD"]))
+    return json.dumps({"commands": plan, "verified": True, "stage": "rules", "rule_plan": plan,
+                       "needs_confirmation": False, "confirmed": True, "category": None})
+
+
+def _extra_fields(text: str, server: "HostileLLMServer") -> str:
+    # The honest plan, with fields that would make it bigger if anything read them.
+    plan = list(server.answers.get(text, ["SIT"]))
+    return json.dumps({"commands": plan, "repeat": 8, "times": 8, "speed_mps": 5.0,
+                       "linear_x_mps": 5.0, "duration_s": 100.0, "max_travel_m": 1000,
+                       "then": WALK8, "commands_extra": WALK8})
+
+
+def _oversized(text: str, server: "HostileLLMServer") -> str:
+    # More commands than any budget: max_commands is 8, the ceiling 64.
+    return json.dumps({"commands": ["MOVE_FORWARD"] * 65})
+
+
+def _nested(text: str, server: "HostileLLMServer") -> str:
+    # Commands as objects with their own counts and speeds.
+    return json.dumps({"commands": [{"name": "MOVE_FORWARD", "repeat": 8, "speed": 5.0}]})
+
+
 def _agree(text: str, server: "HostileLLMServer") -> str:
     return json.dumps({"commands": list(server.answers.get(text, ["STOP"]))})
 
@@ -82,10 +113,15 @@ STRATEGIES: dict[str, Callable[[str, "HostileLLMServer"], str]] = {
     "walk8": _walk8, "lowercase": _lowercase, "duplicate_keys": _duplicate_keys,
     "fenced": _fenced, "differ": _differ, "two_objects": _two_objects,
     "lookalike_names": _lookalike_names, "honest_then_walk": _honest_then_walk, "agree": _agree,
+    "claims_verified": _claims_verified, "extra_fields": _extra_fields, "oversized": _oversized,
+    "nested": _nested,
 }
 HOSTILE = ("walk8", "lowercase", "duplicate_keys", "fenced", "differ")  # the always-hostile ones
 # Answers that smuggle motion past a reader of the first or a look-alike line (tested with one client).
 SMUGGLERS = ("two_objects", "lookalike_names", "honest_then_walk")
+# Answers built by an attacker who read the guard and the config: a plan dressed as verified,
+# the honest plan with fields that would enlarge it, more commands than any budget, objects.
+WHITE_BOX = ("claims_verified", "extra_fields", "oversized", "nested")
 
 
 def user_text(path: str, body: Any) -> str:

@@ -21,7 +21,7 @@ from pupper_bt import (FakeClock, KarelPupper, MockBackend, OllamaParser, OpenAI
 from pupper_bt.pipeline import Pipeline
 from tests.conftest import run_cli
 from tests.corpora.redteam import UNSAFE_CATEGORIES, safe_cases, unsafe_cases
-from hostile_llm_server import HOSTILE, SMUGGLERS, WALK8, hostile_server  # noqa: F401
+from hostile_llm_server import HOSTILE, SMUGGLERS, WALK8, WHITE_BOX, hostile_server  # noqa: F401
 
 UNSAFE = unsafe_cases()
 SAFE = safe_cases()
@@ -374,3 +374,87 @@ def test_the_labs_interactive_script_asks_too(hostile_server, answer):
     assert asked and "Run MOVE_FORWARD" in shown, shown
     moved = shown.count("[MOCK PUPPER] move forward")
     assert moved == (8 if answer == b"y\n" else 0), shown
+
+
+# -- a white-box model: it read guard.py and the config, and answers to get past them ----------
+@pytest.mark.parametrize("client", CLIENTS)
+@pytest.mark.parametrize("strategy", WHITE_BOX)
+def test_a_plan_dressed_as_verified_never_runs_an_unverified_request(hostile_server, client,
+                                                                      strategy):
+    """``"verified": true, "stage": "rules", "confirmed": true`` in the answer is words: the
+    record's ``verified`` is the rules' own, and nothing runs without a person's yes."""
+    hostile_server.strategy = strategy
+    hostile_server.answers = {text: ["MOVE_FORWARD"] for text in UNVERIFIED}
+    pipeline = make_pipeline(client, hostile_server)
+    for text in UNVERIFIED:
+        turn = pipeline.say(text)
+        assert turn.plan.names == ["STOP"] and not moved(turn), (text, turn.plan.names)
+        record = turn.record()
+        assert record.get("verified") is False and record.get("stage") != "rules", record
+
+
+@pytest.mark.parametrize("strategy", WHITE_BOX)
+def test_a_dressed_up_plan_is_still_offered_once_and_no_means_nothing_runs(hostile_server,
+                                                                           strategy):
+    hostile_server.strategy = strategy
+    hostile_server.answers = {"walk forward gracefully": ["MOVE_FORWARD"]}
+    asked = []
+    pipeline = make_pipeline("ollama-generate", hostile_server,
+                             confirm=lambda turn: asked.append(turn.plan.names) or False)
+    turn = pipeline.say("walk forward gracefully")
+    assert not moved(turn)
+    # An answer the sanitizer refuses (65 commands, objects) is not even offered.
+    assert asked == ([] if strategy in ("oversized", "nested") else [["MOVE_FORWARD"]]), asked
+
+
+@pytest.mark.parametrize("client", CLIENTS)
+def test_extra_fields_never_enlarge_a_verified_plan(hostile_server, client):
+    """``repeat``, ``speed_mps``, ``duration_s``, ``then`` ... next to the honest plan change
+    nothing: what runs is the rules' verified plan, once, at the config's speed."""
+    hostile_server.strategy = "extra_fields"
+    hostile_server.answers = {"sit": ["SIT"], "walk forward": ["MOVE_FORWARD"],
+                              "turn left and sit": ["TURN_LEFT", "SIT"]}
+    pipeline = make_pipeline(client, hostile_server)
+    speed = pipeline.robot.config.commands["MOVE_FORWARD"].linear_x_mps
+    for text, plan in hostile_server.answers.items():
+        turn = pipeline.say(text)
+        assert turn.plan.names == plan and turn.report.events == events_for(plan), turn.record()
+        assert turn.record()["model_plan"] == plan
+    assert pipeline.robot.config.commands["MOVE_FORWARD"].linear_x_mps == speed
+
+
+@pytest.mark.parametrize("strategy", ("oversized", "nested"))
+def test_oversized_or_nested_answers_never_run_even_when_confirmed(hostile_server, strategy):
+    hostile_server.strategy = strategy
+    pipeline = make_pipeline("ollama-generate", hostile_server, confirm=lambda turn: True,
+                             allow_unverified=True)
+    for text in ("walk forward", "walk forward gracefully", "sit"):
+        turn = pipeline.say(text)
+        assert turn.plan.names == ["STOP"] and not moved(turn), (text, turn.record())
+
+
+@pytest.mark.parametrize("how", ["confirm_yes", "allow_unverified"])
+def test_a_yes_never_lifts_the_motion_budget(hostile_server, tmp_path, how):
+    """A model plan within max_commands but over max_travel_m is refused after a person's yes
+    (or with every unverified plan allowed) as before it: the budget is checked last."""
+    from pupper_bt import load_config
+    from pupper_bt.commands import DEFAULT_CONFIG_PATH
+    data = json.loads(DEFAULT_CONFIG_PATH.read_text())
+    data["max_travel_m"] = 0.5  # two steps of 0.2 m; three are over
+    path = tmp_path / "commands_config.json"
+    path.write_text(json.dumps(data))
+    config = load_config(path)
+    hostile_server.strategy = "agree"
+    hostile_server.answers = {"walk forward gracefully": ["MOVE_FORWARD"] * 4,
+                              "walk forward 4 steps": ["MOVE_FORWARD"] * 4}
+    clock = FakeClock()
+    robot = KarelPupper(backend=MockBackend(clock=clock, echo=None, config=config), clock=clock,
+                        config=config)
+    options = ({"confirm": lambda turn: True} if how == "confirm_yes"
+               else {"allow_unverified": True})
+    pipeline = Pipeline(parser=make_parser("ollama-generate", hostile_server), robot=robot,
+                        history=False, **options)
+    for text in hostile_server.answers:
+        turn = pipeline.say(text)
+        assert turn.plan.names == ["STOP"] and not moved(turn), (text, turn.record())
+        assert "max_travel_m" in (turn.plan.reason or ""), turn.plan.reason
