@@ -84,10 +84,32 @@ def tokenise(norm: str) -> list[str]:
     List markers ("1.", "2)", "(3)", "step 4:") become clause boundaries first, so a numbered
     list is a sequence and its numbers are never read as counts.
     """
+    text = unlist(norm)
     tokens: list[str] = []
-    for match in _TOKEN.finditer(unlist(norm).translate(_SPACED)):
+    last = 0
+    for joined in _JOINED_NUMBER.finditer(text):
+        tokens += _plain_tokens(text[last:joined.start()])
+        tokens.append(joined.group())
+        last = joined.end()
+    return tokens + _plain_tokens(text[last:])
+
+
+def _plain_tokens(text: str) -> list[str]:
+    tokens: list[str] = []
+    for match in _TOKEN.finditer(text.translate(_SPACED)):
         tokens.extend(_split_alnum(match.group().replace("'", "")))
     return tokens
+
+
+# A number with a sign, or numbers joined with no space by a dash, a slash, an operator or a
+# decimal comma ("-3", "+3", "2-3", "2–3", "2/3", "2*3", "2,5") is arithmetic, a range or a
+# fraction: one token, which is no whole number (refused as ambiguous), never a count with its
+# sign dropped ("-3" as 3) or two counts ("2-3 times" as 2 x 3, "2,3 steps" as 2 + 3). Kept
+# before the dashes become spaces (_SPACED). "1,000" (a thousands group) stays a number.
+_JOINED_NUMBER = re.compile(r"(?<![\w.,])[-+\u2212]\d+(?:[.,]\d+)*(?:[-+\u2212\u2013\u2014/*\u00d7^]\d+)*"
+                            r"|\d+(?:[.,]\d+)*(?:[-+\u2212\u2013\u2014/*\u00d7^]\d+(?:[.,]\d+)*)+"
+                            r"|\d+,\d{1,2}(?![\d,])")
+_WHOLE_NUMBER = re.compile(r"\d{1,3}(?:,\d{3})+|\d+")
 
 
 # "1." "2)" "(3)" "#4" "step 5:" "no. 6" where a list item starts: at the start, after a line break
@@ -127,6 +149,10 @@ _BEFORE_DIRECTION = frozenset({"to", "the", "a", "your", "my", "and", "or", "the
                                "no", "nope", "actually", ",", "."})
 _HESITATIONS = frozenset({"um", "umm", "uh", "uhh", "uhm", "er", "erm", "hmm", "hm", "ah", "eh",
                           "mm", "mmm"})
+# A count said twice ("twice twice", "two two") is two counts, which multiply, not a stutter that
+# counts once: the homophones ("to to") are words first.
+_COUNT_WORDS = frozenset(w for w in V.NUMBER_WORDS if w not in V.HOMOPHONES) | frozenset(
+    p[0] for items in V.LEXICON.values() for p, e in items if len(p) == 1 and e.kind == V.NUM)
 # A word that is a whole command by itself ("sit") said twice means it twice, not a stutter.
 _COMMAND_WORDS = frozenset(p[0] for items in V.LEXICON.values() for p, e in items
                            if len(p) == 1 and e.kind in (V.ACT, V.DIR, V.GREET))
@@ -156,7 +182,7 @@ def prepare(tokens: list[str], verbs: frozenset[str]) -> tuple[list[str], dict[s
             continue
         skip_comma = False
         if tok.isalpha() and out and out[-1] == tok and tok not in _COMMAND_WORDS \
-                and (tok not in V.NUMBER_WORDS or tok in V.HOMOPHONES):
+                and tok not in _COUNT_WORDS:
             changed[f"{tok} {tok}"] = tok
             continue
         if tok.isalpha() and len(tok) <= 2 and nxt.isalpha() and len(nxt) > len(tok) \
@@ -191,8 +217,8 @@ def _split_alnum(token: str) -> list[str]:
 
 def _number(token: str) -> int | None:
     """A digits token as a count; None for a fraction. Very long numbers are HUGE."""
-    if "." in token:
-        return None
+    if not _WHOLE_NUMBER.fullmatch(token):
+        return None  # a fraction, a range, a sign: not a whole number of steps
     digits = token.replace(",", "")
     return int(digits) if len(digits) <= 7 else V.HUGE
 
@@ -209,7 +235,8 @@ def read_events(tokens: list[str], problems: list[tuple[str, str]], max_commands
             events.append(Ev(V.BOUND, kind, tok))
             i += 1
             continue
-        if tok[0].isdigit() and not tok.isalnum() or tok.isdigit() or _COUNT_SUFFIX.fullmatch(tok):
+        if tok[0].isdigit() and not tok.isalnum() or tok.isdigit() or _COUNT_SUFFIX.fullmatch(tok) \
+                or _JOINED_NUMBER.fullmatch(tok):
             if tok[-1].isalpha():  # an ordinal ("1st"): a list marker, not a count
                 events.append(Ev(V.BOUND, "comma", tok))
             else:
