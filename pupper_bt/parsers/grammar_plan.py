@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from itertools import islice
 from math import prod
 
 from . import vocabulary as V
@@ -39,11 +40,15 @@ from .grammar import default_grammar
 from .grammar_match import Automaton, compile_grammar
 
 __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
-           "sentence_mark", "REFUSAL_REASONS"]
+           "sentence_mark", "REFUSAL_REASONS", "READ_LIMIT"]
 
 COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
                              "configured"})
 _SENTENCE = frozenset({"sentence", "question"})
+# A plan is read to at most this many commands: more than any config's max_commands (its
+# ceiling is 64), so a longer plan never equals the rule reading, and "9999 times, do that 9999
+# times" costs a thousand commands to read, not a hundred million.
+READ_LIMIT = 1000
 _CHAT_BOUNDARY = _SENTENCE | {"colon"}  # where small talk may start and end: its own sentence
 
 
@@ -80,8 +85,13 @@ class _Step:
     repeat: int = 1
     extra: int = 0
 
-    def expand(self) -> list[str]:
-        return list(self.once) * self.mult * (self.repeat + self.extra)
+    def expand(self, limit: int) -> list[str]:
+        """The step's commands, at most ``limit``: a count no budget allows ("9999 times, do that
+        9999 times") costs no more than ``limit`` to read, never its size in time and memory."""
+        if not self.once:
+            return []
+        times = min(self.mult * (self.repeat + self.extra), -(-limit // len(self.once)))
+        return (list(self.once) * times)[:limit]
 
 
 def _clauses(emissions) -> list[_Clause]:
@@ -201,6 +211,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             # "do that again" with nothing before it: what is "that"? "X after the same again":
             # a reference is to what was said before it, never to be done ahead of it.
             flags["ambiguous"] = True
+        elif kind == "count" and clause.joins == ["comma"] and clauses[position - 1].has("count"):
+            # "turn left 2, 3 times": a second count after a comma is a range or a correction,
+            # not a product; a sentence mark between ("wave twice. Twice.") does multiply.
+            flags["ambiguous"] = True
         elif kind in ("count", "repeat"):
             last.repeat = clause.count()
         elif kind == "again":
@@ -218,7 +232,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         return GrammarPlan((), "ambiguous")
     if flags["chat"]:
         return GrammarPlan((), "chat")
-    commands = tuple(c for step in steps for c in step.expand()[:limit])[:limit]
+    commands = tuple(islice((c for step in steps for c in step.expand(limit)), limit))
     if not commands and flags["greet"]:
         commands = ("WAVE",)
     if commands:
@@ -289,7 +303,7 @@ class GrammarReader:
                 # but wave first."): name the last word, where the reading broke off.
                 unplaced = [w for w in tokens if w[0] not in ".!?,;:"][-1:]
             return Derived(None, tuple(unplaced), misplaced=bool(unplaced))
-        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
+        plans = {plan_of(d, limit=READ_LIMIT) for d in match.derivations}
         if len(plans) != 1:
             return Derived(None, (), ambiguous=True)
         return Derived(plans.pop(), ())
