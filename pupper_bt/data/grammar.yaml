@@ -547,8 +547,9 @@ lists:
                   i think, i guess, i bet, i know, i love, arent, isnt]
   chat_marker: [anyway, anyways, honestly, basically, by the way, btw, well, so anyway, okay so,
                 let me think, let me see, you know, i mean it, seriously, oh well, oh dear, in any case, whatever, sure thing]
-  chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately,
-              for today, for now, for the day, for tonight]
+  # No durations ("for the day", "for now"): after a command they say how long it goes on,
+  # a period between or not ("Walk forward. For the day.").
+  chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately]
 
   # --- references, corrections, refusals --------------------------------------------------------
   again: [again, one more time, once more, once again, one more, another time, same again,
