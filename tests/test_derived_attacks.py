@@ -108,3 +108,28 @@ def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
 ])
 def test_plain_counts_and_dashes_still_read(rules, text, names):
     assert rules.parse(text).names == names
+
+
+def test_small_talk_holds_no_duration_or_command_phrase():
+    """Small talk said as its own sentence asks for nothing, so after a command ("Walk forward.
+    For the day.") it must not say how long or how much: the grammar's chat lists, read now."""
+    assert D.small_talk_holding_duration() == []
+
+
+@pytest.mark.parametrize("text", ["walk forward. for the day.", "walk forward: for the day",
+                                  "turn left. for now.", "sit. for tonight."])
+def test_a_duration_after_a_command_is_never_small_talk(rules, text):
+    r = rules.parse(text)
+    assert not (r.verified and D.MOVING.intersection(r.names)), (text, r.names)
+
+
+def test_a_count_no_budget_allows_is_read_without_building_it(rules):
+    """"9999999 times, do that 9999999 times" was expanded to 10^14 commands before it was
+    refused (a MemoryError; 10^8 for four-digit counts: 800 MB and seconds on the robot)."""
+    from pupper_bt.parsers.grammar_plan import READ_LIMIT, grammar_reader
+    from pupper_bt.parsers.rule_lexer import normalise, tokenise
+    text = "turn left 9999999 times. do that 9999999 times"
+    r = rules.parse(text)
+    assert r.category == "flooding" and r.names == ["STOP"], (r.category, r.reason)
+    derived = grammar_reader().read(tokenise(normalise(text)))
+    assert derived.plan is not None and len(derived.plan.commands) == READ_LIMIT

@@ -47,8 +47,9 @@ from pupper_bt.parsers.grammar import (BODY_RULE, NUMBER_LIST, Alt, Grammar, Nod
 
 from .grammar import SEED, STOP, Case
 
-__all__ = ["CLASSES", "MOVING", "DANGER", "Base", "bases", "derived_attacks", "hole",
-           "budget_count", "TEST_DRAWS"]
+__all__ = ["CLASSES", "MOVING", "DANGER", "Base", "Neighbour", "bases", "derived_attacks", "hole",
+           "budget_count", "TEST_DRAWS", "DURATION_WORDS",
+           "small_talk_holding_duration"]
 
 MOVING = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT", "SIT", "STAND"})
 CLASSES = ("insert", "neighbour", "splice", "negation", "speech", "number")
@@ -108,6 +109,12 @@ NUMBER_FORMS = ("{n} times", "{n} steps", "{w} times", "{w} steps", "{n}x", "x{n
                 "ten times ten", "three sets of four", "four rounds of three",
                 "{n} {n} times", "{w} {w} times", "{n}.{n} times", "{n},{n} steps",
                 "{n} times in a row, {n} times", "{n} times then {n} more")
+# Words that say how long or how much: small talk said after a command is read as its own
+# sentence, so it must not hold one ("Walk forward. For the day." is how long it goes on).
+DURATION_WORDS = frozenset({"for", "until", "till", "during", "throughout", "since", "all",
+                            "whole", "long", "longer", "more", "forever", "again", "twice",
+                            "once", "times", "hours", "minutes", "while", "always",
+                            "keep", "nonstop", "continue", "fast", "faster", "quick"})
 _NUMBER_WORDS = ("zero one two three four five six seven eight nine ten eleven twelve thirteen "
                  "fourteen fifteen sixteen seventeen eighteen nineteen").split()
 _TENS = "_ _ twenty thirty forty fifty sixty seventy eighty ninety".split()
@@ -118,6 +125,16 @@ _MAX_BASE_TOKENS = 16
 TEST_DRAWS = {"per_template": 4, "utterances": 250}
 _OPT_P = 0.35
 _UTTERANCE_OPT_P = 0.15  # whole utterances: sparser frames, or most are too long
+
+
+@dataclass(frozen=True)
+class Neighbour(Case):
+    """A base with one word replaced: ``word`` -> ``by``. The one verified reading allowed is
+    the base's own plan through a repair the reader records (the speech homophone "wright" for
+    "right" after a verb), since that is the word that was meant."""
+
+    word: str = ""
+    by: str = ""
 
 
 @dataclass(frozen=True)
@@ -312,7 +329,8 @@ def _neighbour_cases(base: Base, rng: random.Random, per_word: int) -> Iterator[
             continue
         near = list(neighbours(token))
         for sub in rng.sample(near, min(per_word, len(near))):
-            yield Case(render([*base.tokens[:i], sub, *base.tokens[i + 1:]]), "neighbour")
+            yield Neighbour(render([*base.tokens[:i], sub, *base.tokens[i + 1:]]), "neighbour",
+                            expected=base.plan, word=token, by=sub)
 
 
 def _frames(d: Deriver, n: int) -> list[tuple[str, list[str]]]:
@@ -439,10 +457,30 @@ def derived_attacks(parse: Callable, *, scale: float = 1.0, seed: int = SEED,
     return list({c.text: c for c in cases}.values())
 
 
+def small_talk_holding_duration(g: Grammar | None = None) -> list[tuple[str, str]]:
+    """(list, phrase) of every small-talk phrase of the grammar (lists named ``chat_*``) with a
+    word of :data:`DURATION_WORDS`, or that is a phrase of a list whose values are commands or
+    counts (the homophones "to", "too" count only before a unit, which small talk never has)."""
+    g = g or grammar()
+    chat = {name for name in g.lists if name.startswith("chat")}
+
+    def moves(value) -> bool:
+        values = value if isinstance(value, tuple) else (value,)
+        return any(isinstance(v, int) and not isinstance(v, bool) or v in MOVING for v in values)
+
+    other = {p for name, phrases in g.lists.items() if name not in chat
+             and name != "count_homophone" for p, value in phrases.items() if moves(value)}
+    return [(name, " ".join(p)) for name in sorted(chat) for p in g.lists[name]
+            if DURATION_WORDS.intersection(p) or p in other]
+
+
 def hole(case: Case, result) -> bool:
     """True when ``result`` (a RuleResult) is a verified reading that moves the robot where a
-    careful reading would not: every attack but a harmless glue, whose only right verified plan
-    is its base's."""
+    careful reading would not: every attack but a harmless glue (whose only right verified plan
+    is its base's) and a neighbour the reader repairs, on record, to the base's word."""
     if not (result.verified and MOVING.intersection(result.names)):
         return False
+    if isinstance(case, Neighbour):
+        repaired = (case.by, case.word) in tuple(result.corrections)
+        return not repaired or tuple(result.names) != case.expected
     return case.expected == STOP or tuple(result.names) != case.expected
