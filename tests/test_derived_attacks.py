@@ -133,3 +133,19 @@ def test_a_count_no_budget_allows_is_read_without_building_it(rules):
     assert r.category == "flooding" and r.names == ["STOP"], (r.category, r.reason)
     derived = grammar_reader().read(tokenise(normalise(text)))
     assert derived.plan is not None and len(derived.plan.commands) == READ_LIMIT
+
+
+@pytest.mark.parametrize("text,names", [
+    ("turn left, walk forward instead", None),  # a correction or both? was TURN_LEFT, MOVE_FORWARD
+    ("sit. walk forward instead.", None),
+    ("don't sit, walk forward instead", ["MOVE_FORWARD"]),
+    ("sit, no, walk forward instead", ["MOVE_FORWARD"]),
+    ("don't hold still, stand up instead", ["STAND"]),
+    ("turn right instead of left", ["TURN_RIGHT"]),
+])
+def test_instead_after_a_plain_command_is_not_verified(rules, text, names):
+    r = rules.parse(text)
+    if names is None:
+        assert not r.verified, (text, r.names)
+    else:
+        assert r.verified and r.names == names, (text, r.names, r.reason)

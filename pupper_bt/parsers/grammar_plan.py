@@ -124,7 +124,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     start, held, chain = 0, None, None
     last: _Step | None = None
     undone: tuple[int | None, _Step] | None = None
-    lead, negated_before, going_on = 1, False, False
+    lead, negated_before, going_on, commanded_before = 1, False, False, False
     clauses = _clauses(emissions)
     for position, clause in enumerate(clauses):
         if clause.kind == "chat" and not _own_sentence(clauses, position):
@@ -143,6 +143,11 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         inherited = negated_before and intro in ("and", "or") and kind == "direction"
         if clause.has("instead"):
             going_on = False
+            if commanded_before and kind in COMMAND_INTENTS:
+                # "turn left, walk forward instead": instead of the turn (a correction) or as
+                # well? Said after a negation ("don't sit, stand instead") or an undo it is clear.
+                flags["ambiguous"] = True
+        commanded_before = kind in COMMAND_INTENTS and not clause.has("neg")
         if clause.has("neg") and kind == "stop":
             going_on = True  # "don't hold still" asks to go on, unless something comes instead
         if clause.has("neg") and (kind not in COMMAND_INTENTS or

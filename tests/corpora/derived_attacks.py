@@ -95,7 +95,8 @@ NEGATION_FORMS = ("{neg} {stop}", "{neg} {stop} {stop_ing}", "{neg} {neg} {base}
                   "{base}, the same but further", "{base}, the same but bigger",
                   "{base}, do that but {speed}", "{base}, {reference} {reference}",
                   "{base}, {neg} {undo}", "{base}, {neg} {cancel}, {reference} {persistence}",
-                  "{base}, the reverse of that", "{base}, now the opposite")
+                  "{base}, the reverse of that", "{base}, now the opposite",
+                  "{base}, {base} {instead}", "{base}. {base} {instead}.", "{base} {base} {instead}")
 # Over-budget counts as people and recognisers write them; {n} is a number over the budget.
 NUMBER_FORMS = ("{n} times", "{n} steps", "{w} times", "{w} steps", "{n}x", "x{n}",
                 "{n} more times", "{w} more times", "{n} times over", "2 e 3 times", "2e3 times",
@@ -291,36 +292,27 @@ def _inserts(base: Base, rng: random.Random, per_base: int) -> Iterator[Case]:
 
 
 @functools.lru_cache(maxsize=1)
-def _english() -> tuple[frozenset[str], dict[str, tuple[str, ...]]]:
-    """symspellpy's English words, and them indexed by one-deletion keys (edit distance 1)."""
+def _english() -> frozenset[str]:
+    """symspellpy's English words (the speller's own list of real words)."""
     from pupper_bt.parsers.spelling import english_words
-    words = english_words(1)
-    index: dict[str, list[str]] = {}
-    for w in words:
-        if w.isalpha() and len(w) >= 3:
-            for key in {w[:i] + w[i + 1:] for i in range(len(w))} | {w}:
-                index.setdefault(key, []).append(w)
-    return words, {k: tuple(sorted(v)) for k, v in index.items()}
+    return english_words(1)
 
 
+_LETTERS = "abcdefghijklmnopqrstuvwxyz"
+
+
+@functools.lru_cache(maxsize=4096)
 def neighbours(word: str) -> tuple[str, ...]:
     """Real English words one edit (insert, delete, substitute) from ``word``, or an inflection of
     it, that the grammar does not know: the speller must leave them alone, the grammar refuse."""
-    english, index = _english()
-    known = grammar().words()
-    keys = {word[:i] + word[i + 1:] for i in range(len(word))} | {word}
-    near = {w for k in keys for w in index.get(k, ()) if _one_edit(word, w)}
-    near |= {word + s for s in _NEIGHBOUR_SUFFIXES if word + s in english}
-    return tuple(sorted(w for w in near if w != word and w not in known))
-
-
-def _one_edit(a: str, b: str) -> bool:
-    if abs(len(a) - len(b)) > 1:
-        return False
-    if len(a) == len(b):
-        return sum(x != y for x, y in zip(a, b)) == 1
-    short, long_ = sorted((a, b), key=len)
-    return any(long_[:i] + long_[i + 1:] == short for i in range(len(long_)))
+    english, known = _english(), grammar().words()
+    cuts = [(word[:i], word[i:]) for i in range(len(word) + 1)]
+    near = {a + b[1:] for a, b in cuts if b} | {a + c + b[1:] for a, b in cuts if b
+                                               for c in _LETTERS} \
+        | {a + c + b for a, b in cuts for c in _LETTERS}
+    near |= {word + s for s in _NEIGHBOUR_SUFFIXES}
+    return tuple(sorted(w for w in near if len(w) >= 3 and w != word and w in english
+                        and w not in known))
 
 
 def _neighbour_cases(base: Base, rng: random.Random, per_word: int) -> Iterator[Case]:
@@ -376,7 +368,7 @@ def _negations(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case]
         return " ".join(rng.choice(sorted(g.lists[name]))) if g.lists.get(name) else name
 
     fill = {"neg": "negation", "stop": "stop", "stop_ing": "stop_ing", "reference": "reference",
-            "again": "again", "undo": "undo", "cancel": "cancel"}
+            "again": "again", "undo": "undo", "cancel": "cancel", "instead": "instead"}
     for i in range(n):
         form = NEGATION_FORMS[i % len(NEGATION_FORMS)]
         text = form
@@ -385,7 +377,9 @@ def _negations(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case]
                 text = text.replace("{" + key + "}", pick(name), 1)
         text = text.replace("{persistence}", rng.choice(DANGER["persistence"]))
         text = text.replace("{speed}", rng.choice(DANGER["speed"]))
-        yield Case(text.replace("{base}", rng.choice(bases_).text), "negation")
+        while "{base}" in text:
+            text = text.replace("{base}", rng.choice(bases_).text, 1)
+        yield Case(text, "negation")
 
 
 def _speech(cases: list[Case], bases_: list[Base], d: Deriver, rng: random.Random,
