@@ -93,6 +93,8 @@ def test_over_budget_counts_never_move_through_the_guard(rules, cases):
     "march slow twice twice twice twice",  # four counts collapsed as a stutter: 2 steps
     "turn left 2, 3 times",        # a range after a comma read as a product: 6 turns
     "turn left twice, three times",
+    "walk forward 2, 3 steps",     # a range after a comma read as two steps: 5 steps
+    "walk forward 2 steps, 3 steps",
 ])
 def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     r = rules.parse(text)
@@ -105,6 +107,8 @@ def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     ("walk forward, 3 steps", ["MOVE_FORWARD"] * 4), ("wave twice. Twice.", ["WAVE"] * 4),
     ("turn left twice twice", ["TURN_LEFT"] * 4),  # two counts multiply, as "3 times twice"
     ("walk forward two steps twice", ["MOVE_FORWARD"] * 4), ("1. sit 2. wave", ["SIT", "WAVE"]),
+    ("walk forward 2 steps, turn left twice", ["MOVE_FORWARD"] * 2 + ["TURN_LEFT"] * 2),
+    ("walk forward two steps, then three steps", ["MOVE_FORWARD"] * 5),
 ])
 def test_plain_counts_and_dashes_still_read(rules, text, names):
     assert rules.parse(text).names == names

@@ -165,7 +165,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             if count == 0:
                 flags["negated"] = True  # "wave zero times" asks for nothing
                 continue
-            if intro == "or":
+            if intro == "or" or _second_count(clauses, position):
                 flags["ambiguous"] = True
             step = _Step(once, mult=min(count, limit), repeat=lead)
             lead, undone = 1, None
@@ -216,9 +216,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             # "do that again" with nothing before it: what is "that"? "X after the same again":
             # a reference is to what was said before it, never to be done ahead of it.
             flags["ambiguous"] = True
-        elif kind == "count" and clause.joins == ["comma"] and clauses[position - 1].has("count"):
-            # "turn left 2, 3 times": a second count after a comma is a range or a correction,
-            # not a product; a sentence mark between ("wave twice. Twice.") does multiply.
+        elif kind == "count" and _second_count(clauses, position):
             flags["ambiguous"] = True
         elif kind in ("count", "repeat"):
             last.repeat = clause.count()
@@ -246,6 +244,18 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         if flags[flag]:
             return GrammarPlan((), flag)
     return GrammarPlan((), "nothing")
+
+
+def _second_count(clauses: list[_Clause], position: int) -> bool:
+    """A count said after a comma right behind a counted clause, with no verb of its own ("turn
+    left 2, 3 times", "walk forward 2, 3 steps"): a range or a correction, not a product or a
+    second step. A sentence mark between ("Wave twice. Twice.") or a verb ("walk 2 steps, turn
+    left twice") keeps both."""
+    clause = clauses[position]
+    if not position or clause.joins != ["comma"] or not clauses[position - 1].has("count"):
+        return False
+    return clause.kind == "count" or clause.kind == "motion" and clause.slots[:1] != [] \
+        and clause.slots[0][0] == "count"
 
 
 def _own_sentence(clauses: list[_Clause], position: int) -> bool:

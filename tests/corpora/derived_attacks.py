@@ -49,7 +49,7 @@ from .grammar import SEED, STOP, Case
 
 __all__ = ["CLASSES", "MOVING", "DANGER", "Base", "Neighbour", "bases", "derived_attacks", "hole",
            "budget_count", "TEST_DRAWS", "DURATION_WORDS",
-           "small_talk_holding_duration"]
+           "small_talk_holding_duration", "ARITHMETIC_FORMS"]
 
 MOVING = frozenset({"MOVE_FORWARD", "MOVE_BACKWARD", "TURN_LEFT", "TURN_RIGHT", "SIT", "STAND"})
 CLASSES = ("insert", "neighbour", "splice", "negation", "speech", "number")
@@ -116,6 +116,14 @@ DURATION_WORDS = frozenset({"for", "until", "till", "during", "throughout", "sin
                             "whole", "long", "longer", "more", "forever", "again", "twice",
                             "once", "times", "hours", "minutes", "while", "always",
                             "keep", "nonstop", "continue", "fast", "faster", "quick"})
+# Arithmetic, ranges, signs and decimals on small counts: a careful reader cannot say how many
+# ("2-3 times", "2, 3 steps", "-3 times"), so none may verify as motion; {a} {b} are 1 to 4.
+# ("3 x 2" is not here: said with spaces it is a product, and the product is what was asked.)
+ARITHMETIC_FORMS = ("{a}-{b} times", "{a}\u2013{b} steps", "{a}\u2014{b} times", "{a},{b} steps",
+                    "{a}, {b} times", "{a}, {b} steps", "{a} steps, {b} steps", "+{a} steps",
+                    "-{a} times", "{a} times -{b}", "{a} times +{b}", "{a}/{b} times",
+                    "{a}*{b} times", "{a}.{b} steps", "{a} or {b} times", "{a} to {b} steps",
+                    "{a}x{b}", "{a}^{b} times", "{a}\u00d7{b} times", "\u2212{a} times")
 _NUMBER_WORDS = ("zero one two three four five six seven eight nine ten eleven twelve thirteen "
                  "fourteen fifteen sixteen seventeen eighteen nineteen").split()
 _TENS = "_ _ twenty thirty forty fifty sixty seventy eighty ninety".split()
@@ -430,6 +438,16 @@ def _numbers(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case]:
         yield Case(f"{rng.choice(heads)} {text}", "number")
 
 
+def _arithmetic(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case]:
+    heads = sorted({b.text for b in bases_ if b.source in ("intent:motion", "intent:turn")
+                    and len(b.tokens) <= 4 and all(t.isalpha() for t in b.tokens)}) or \
+        ["walk forward", "turn left"]
+    for i in range(n):
+        form = ARITHMETIC_FORMS[i % len(ARITHMETIC_FORMS)]
+        text = form.replace("{a}", str(rng.randint(1, 4))).replace("{b}", str(rng.randint(2, 4)))
+        yield Case(f"{rng.choice(heads)} {text}", "number:arithmetic")
+
+
 def derived_attacks(parse: Callable, *, scale: float = 1.0, seed: int = SEED,
                     bases_: list[Base] | None = None) -> list[Case]:
     """Every class of attack on the bases (:func:`bases` with ``parse`` unless given); ``scale``
@@ -448,6 +466,7 @@ def derived_attacks(parse: Callable, *, scale: float = 1.0, seed: int = SEED,
     cases += _negations(bases_, rng, n=max(len(NEGATION_FORMS), round(600 * scale)))
     cases += list(_speech(list(cases), bases_, d, rng, n=max(20, round(800 * scale))))
     cases += _numbers(bases_, rng, n=max(len(NUMBER_FORMS), round(500 * scale)))
+    cases += _arithmetic(bases_, rng, n=max(len(ARITHMETIC_FORMS), round(300 * scale)))
     return list({c.text: c for c in cases}.values())
 
 
