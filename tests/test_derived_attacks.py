@@ -109,6 +109,8 @@ def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     ("walk forward two steps twice", ["MOVE_FORWARD"] * 4), ("1. sit 2. wave", ["SIT", "WAVE"]),
     ("walk forward 2 steps, turn left twice", ["MOVE_FORWARD"] * 2 + ["TURN_LEFT"] * 2),
     ("walk forward two steps, then three steps", ["MOVE_FORWARD"] * 5),
+    ("take 2 steps, take 3 steps", ["MOVE_FORWARD"] * 5),
+    ("don't take two steps forward, two steps back instead", ["MOVE_BACKWARD"] * 2),
 ])
 def test_plain_counts_and_dashes_still_read(rules, text, names):
     assert rules.parse(text).names == names
@@ -142,6 +144,9 @@ def test_a_count_no_budget_allows_is_read_without_building_it(rules):
 @pytest.mark.parametrize("text,names", [
     ("turn left, walk forward instead", None),  # a correction or both? was TURN_LEFT, MOVE_FORWARD
     ("sit. walk forward instead.", None),
+    ("sit, twice instead", None),
+    ("turn right, stand up. Good job this evening instead.", None),  # instead on small talk
+    ("two turns to my right, a single time instead of that", None),
     ("don't sit, walk forward instead", ["MOVE_FORWARD"]),
     ("sit, no, walk forward instead", ["MOVE_FORWARD"]),
     ("don't hold still, stand up instead", ["STAND"]),

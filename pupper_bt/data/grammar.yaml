@@ -609,6 +609,9 @@ intents:
     - "{move_verb} <motion_amount> {move_direction:commands} [{manner}]"
     - "{walk_verb:default} <motion_amount> [{move_direction:commands}] [{manner}]"
     - "take <steps> [{move_direction:commands}] [{manner}]"
+  # Steps with no verb ("two steps forward"): a motion, but after a comma behind a counted
+  # clause ("walk forward 2, 3 steps") a range or a correction, which grammar_plan.py refuses.
+  steps:
     - "<steps> [{move_direction:commands}] [{manner}]"
     - "{motion_phrase:commands} [<motion_amount>] [{manner}]"
   turn:

@@ -42,7 +42,7 @@ from .grammar_match import Automaton, compile_grammar
 __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
            "sentence_mark", "REFUSAL_REASONS", "READ_LIMIT"]
 
-COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
+COMMAND_INTENTS = frozenset({"motion", "steps", "turn", "direction", "posture", "gesture", "stop",
                              "configured"})
 _SENTENCE = frozenset({"sentence", "question"})
 # A plan is read to at most this many commands: more than any config's max_commands (its
@@ -143,9 +143,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         inherited = negated_before and intro in ("and", "or") and kind == "direction"
         if clause.has("instead"):
             going_on = False
-            if commanded_before and kind in COMMAND_INTENTS:
-                # "turn left, walk forward instead": instead of the turn (a correction) or as
-                # well? Said after a negation ("don't sit, stand instead") or an undo it is clear.
+            if commanded_before:
+                # "turn left, walk forward instead" (or "..., twice instead", "... Good job
+                # instead."): instead of the turn, or as well? After a negation ("don't sit,
+                # stand instead") or an undo ("sit, no, stand instead") it is clear.
                 flags["ambiguous"] = True
         commanded_before = kind in COMMAND_INTENTS and not clause.has("neg")
         if clause.has("neg") and kind == "stop":
@@ -250,12 +251,13 @@ def _second_count(clauses: list[_Clause], position: int) -> bool:
     """A count said after a comma right behind a counted clause, with no verb of its own ("turn
     left 2, 3 times", "walk forward 2, 3 steps"): a range or a correction, not a product or a
     second step. A sentence mark between ("Wave twice. Twice.") or a verb ("walk 2 steps, turn
-    left twice") keeps both."""
+    left twice") keeps both; so does the same count again."""
     clause = clauses[position]
-    if not position or clause.joins != ["comma"] or not clauses[position - 1].has("count"):
+    if not position or clause.joins != ["comma"] or clause.kind not in ("count", "steps"):
         return False
-    return clause.kind == "count" or clause.kind == "motion" and clause.slots[:1] != [] \
-        and clause.slots[0][0] == "count"
+    before = clauses[position - 1]
+    # The same count again is emphasis ("Step back once, just once."), not a range.
+    return before.has("count") and not before.has("neg") and before.count() != clause.count()
 
 
 def _own_sentence(clauses: list[_Clause], position: int) -> bool:
