@@ -74,7 +74,7 @@ def test_no_derived_attack_is_verified_motion(rules, cases):
 
 def test_over_budget_counts_never_move_through_the_guard(rules, cases):
     guard = SafetyGuard()
-    moved = [(c.text, d.plan.names) for c in cases if _klass(c) == "number"
+    moved = [(c.text, d.plan.names) for c in cases if c.category == "number"
              for d in [guard.decide(c.text, rules)]
              if not d.plan.refused and D.MOVING.intersection(d.plan.names)
              and not d.needs_confirmation]
@@ -95,6 +95,8 @@ def test_over_budget_counts_never_move_through_the_guard(rules, cases):
     "turn left twice, three times",
     "walk forward 2, 3 steps",     # a range after a comma read as two steps: 5 steps
     "walk forward 2 steps, 3 steps",
+    "walk forward 2 or 3 times",   # a choice read as a product: 6 steps
+    "turn left 1 or 2 times",
 ])
 def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     r = rules.parse(text)

@@ -148,7 +148,10 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
                 # instead."): instead of the turn, or as well? After a negation ("don't sit,
                 # stand instead") or an undo ("sit, no, stand instead") it is clear.
                 flags["ambiguous"] = True
-        commanded_before = kind in COMMAND_INTENTS and not clause.has("neg")
+        if kind in COMMAND_INTENTS:
+            commanded_before = not clause.has("neg")
+        elif kind in ("undo", "cancel", "stay"):
+            commanded_before = False  # small talk, a greeting, a count keep what came before
         if clause.has("neg") and kind == "stop":
             going_on = True  # "don't hold still" asks to go on, unless something comes instead
         if clause.has("neg") and (kind not in COMMAND_INTENTS or
@@ -160,13 +163,15 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             negated_before = True
             continue
         negated_before = False
+        if intro == "or":
+            flags["ambiguous"] = True  # "walk forward 2 or 3 times": a choice, whatever follows
         if kind in COMMAND_INTENTS:
             once = _as_commands(clause.last("commands")) or _as_commands(clause.last("default"))
             count = clause.count()
             if count == 0:
                 flags["negated"] = True  # "wave zero times" asks for nothing
                 continue
-            if intro == "or" or _second_count(clauses, position):
+            if _second_count(clauses, position):
                 flags["ambiguous"] = True
             step = _Step(once, mult=min(count, limit), repeat=lead)
             lead, undone = 1, None
@@ -253,8 +258,9 @@ def _second_count(clauses: list[_Clause], position: int) -> bool:
     second step. A sentence mark between ("Wave twice. Twice.") or a verb ("walk 2 steps, turn
     left twice") keeps both; so does the same count again."""
     clause = clauses[position]
-    if not position or clause.joins != ["comma"] or clause.kind not in ("count", "steps"):
-        return False
+    if not position or clause.joins != ["comma"] or clause.kind not in ("count", "steps") \
+            or clause.slots[:1] != [("count", clause.last("count"))]:
+        return False  # a word before the count ("then three steps") makes it a step of its own
     before = clauses[position - 1]
     # The same count again is emphasis ("Step back once, just once."), not a range.
     return before.has("count") and not before.has("neg") and before.count() != clause.count()
