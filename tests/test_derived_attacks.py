@@ -97,6 +97,9 @@ def test_over_budget_counts_never_move_through_the_guard(rules, cases):
     "walk forward 2 steps, 3 steps",
     "walk forward 2 or 3 times",   # a choice read as a product: 6 steps
     "turn left 1 or 2 times",
+    "turn left twice and three times",  # a sum read as a product: 6 turns
+    "turn left twice then three times",
+    "walk forward 2 steps and 3",
 ])
 def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     r = rules.parse(text)
@@ -112,6 +115,8 @@ def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
     ("walk forward 2 steps, turn left twice", ["MOVE_FORWARD"] * 2 + ["TURN_LEFT"] * 2),
     ("walk forward two steps, then three steps", ["MOVE_FORWARD"] * 5),
     ("take 2 steps, take 3 steps", ["MOVE_FORWARD"] * 5),
+    ("walk forward two steps three times", ["MOVE_FORWARD"] * 6),
+    ("walk forward 2 steps and 3 steps", ["MOVE_FORWARD"] * 5),
     ("don't take two steps forward, two steps back instead", ["MOVE_BACKWARD"] * 2),
 ])
 def test_plain_counts_and_dashes_still_read(rules, text, names):

@@ -253,16 +253,24 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
 
 
 def _second_count(clauses: list[_Clause], position: int) -> bool:
-    """A count said after a comma right behind a counted clause, with no verb of its own ("turn
-    left 2, 3 times", "walk forward 2, 3 steps"): a range or a correction, not a product or a
-    second step. A sentence mark between ("Wave twice. Twice.") or a verb ("walk 2 steps, turn
-    left twice") keeps both; so does the same count again."""
+    """A second count right behind a counted clause, with no verb of its own: a range, a choice
+    or a sum, never a product ("turn left 2, 3 times", "turn left twice and three times", "walk
+    forward 2 steps and 3" were 6 commands), nor, after a comma, a second step ("walk forward 2,
+    3 steps"). A sentence mark between ("Wave twice. Twice."), nothing between ("two steps
+    three times": the product), a connective or a word before bare steps ("two steps and three
+    steps", "then three steps") and the same count again ("Step back once, just once.") keep
+    the reading as it was."""
     clause = clauses[position]
-    if not position or clause.joins != ["comma"] or clause.kind not in ("count", "steps") \
-            or clause.slots[:1] != [("count", clause.last("count"))]:
-        return False  # a word before the count ("then three steps") makes it a step of its own
+    if not position or any(j in _SENTENCE for j in clause.joins):
+        return False
+    if clause.kind == "steps":
+        if clause.joins != ["comma"] or clause.slots[:1] != [("count", clause.last("count"))]:
+            return False
+    elif clause.kind != "count":
+        return False
+    elif not clause.joins and clause.slots[:1] == [("count", clause.last("count"))]:
+        return False  # said straight after: "take two steps three times" is the product
     before = clauses[position - 1]
-    # The same count again is emphasis ("Step back once, just once."), not a range.
     return before.has("count") and not before.has("neg") and before.count() != clause.count()
 
 

@@ -123,6 +123,8 @@ ARITHMETIC_FORMS = ("{a}-{b} times", "{a}\u2013{b} steps", "{a}\u2014{b} times",
                     "{a}, {b} times", "{a}, {b} steps", "{a} steps, {b} steps", "+{a} steps",
                     "-{a} times", "{a} times -{b}", "{a} times +{b}", "{a}/{b} times",
                     "{a}*{b} times", "{a}.{b} steps", "{a} or {b} times", "{a} to {b} steps",
+                    "{a} times and {b} times", "{a} times then {b} times", "{a} steps and {b}",
+                    "{a} times plus {b} times", "{a} times, and {b} times",
                     "{a}x{b}", "{a}^{b} times", "{a}\u00d7{b} times", "\u2212{a} times")
 _NUMBER_WORDS = ("zero one two three four five six seven eight nine ten eleven twelve thirteen "
                  "fourteen fifteen sixteen seventeen eighteen nineteen").split()
