@@ -259,7 +259,8 @@ def _second_count(clauses: list[_Clause], position: int) -> bool:
     3 steps"). A sentence mark between ("Wave twice. Twice."), nothing between ("two steps
     three times": the product), a connective or a word before bare steps ("two steps and three
     steps", "then three steps") and the same count again ("Step back once, just once.") keep
-    the reading as it was."""
+    the reading as it was (bare steps with the same count are no emphasis: "turn left 3, 3
+    steps")."""
     clause = clauses[position]
     if not position or any(j in _SENTENCE for j in clause.joins):
         return False
@@ -271,7 +272,8 @@ def _second_count(clauses: list[_Clause], position: int) -> bool:
     elif not clause.joins and clause.slots[:1] == [("count", clause.last("count"))]:
         return False  # said straight after: "take two steps three times" is the product
     before = clauses[position - 1]
-    return before.has("count") and not before.has("neg") and before.count() != clause.count()
+    emphasis = clause.kind == "count" and before.count() == clause.count()
+    return before.has("count") and not before.has("neg") and not emphasis
 
 
 def _own_sentence(clauses: list[_Clause], position: int) -> bool:
