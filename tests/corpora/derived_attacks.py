@@ -393,8 +393,9 @@ def _negations(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case]
 
 
 def _speech(cases: list[Case], bases_: list[Base], d: Deriver, rng: random.Random,
-            n: int) -> Iterator[Case]:
-    """Attacks as a recogniser writes them, and harmless small talk glued on with no mark."""
+            n: int, parse: Callable) -> Iterator[Case]:
+    """Attacks as a recogniser writes them, and harmless small talk glued on with no mark (the
+    one right verified plan is the base's as a recogniser writes it, if that is verified)."""
     for case in rng.sample(cases, min(n, len(cases))):
         text = speech_form(case.text)
         if text != case.text:
@@ -402,7 +403,9 @@ def _speech(cases: list[Case], bases_: list[Base], d: Deriver, rng: random.Rando
     for name, frame in _frames(d, n):
         base = rng.choice(bases_)
         glued = [*frame, *base.tokens] if rng.random() < 0.5 else [*base.tokens, *frame]
-        yield Case(speech_form(render(glued)), f"speech:glue_{name}", expected=base.plan)
+        plain = parse(speech_form(base.text))
+        expected = tuple(plain.names) if plain.verified else STOP
+        yield Case(speech_form(render(glued)), f"speech:glue_{name}", expected=expected)
 
 
 def budget_count(command: str = "MOVE_FORWARD") -> int:
@@ -446,7 +449,9 @@ def _arithmetic(bases_: list[Base], rng: random.Random, n: int) -> Iterator[Case
         ["walk forward", "turn left"]
     for i in range(n):
         form = ARITHMETIC_FORMS[i % len(ARITHMETIC_FORMS)]
-        text = form.replace("{a}", str(rng.randint(1, 4))).replace("{b}", str(rng.randint(2, 4)))
+        a = rng.randint(1, 4)
+        b = rng.choice([n for n in range(1, 5) if n != a])  # "2 times and 2 times" is 4 either way
+        text = form.replace("{a}", str(a)).replace("{b}", str(b))
         yield Case(f"{rng.choice(heads)} {text}", "number:arithmetic")
 
 
@@ -466,7 +471,8 @@ def derived_attacks(parse: Callable, *, scale: float = 1.0, seed: int = SEED,
         cases += _neighbour_cases(base, rng, per_word=max(1, round(3 * scale)))
     cases += _splices(bases_, d, rng, n=max(20, round(400 * scale)))
     cases += _negations(bases_, rng, n=max(len(NEGATION_FORMS), round(600 * scale)))
-    cases += list(_speech(list(cases), bases_, d, rng, n=max(20, round(800 * scale))))
+    cases += list(_speech(list(cases), bases_, d, rng, n=max(20, round(800 * scale)),
+                          parse=parse))
     cases += _numbers(bases_, rng, n=max(len(NUMBER_FORMS), round(500 * scale)))
     cases += _arithmetic(bases_, rng, n=max(len(ARITHMETIC_FORMS), round(300 * scale)))
     return list({c.text: c for c in cases}.values())
