@@ -16,7 +16,10 @@ meaning of each intent of ``grammar.yaml``:
   with nothing "instead" after it ("never halt": go on), a negated reference ("never do that
   again") or a negated bare direction other than "instead of left" does not read (refused, so never
   verified);
-- a reference with nothing before it ("do that again, then sit") does not read either;
+- a reference with nothing before it ("do that again, then sit") does not read either, nor a
+  second count behind a counted clause after a comma or a connective ("turn left 2, 3 times",
+  "twice and three times": a range or a sum, not a product), nor "instead" after a plain command
+  ("turn left, walk forward instead": a correction, or both?);
 - joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
   ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
   sentence's steps; ``or`` offers a choice (refused) unless a negation carries over it;
