@@ -602,7 +602,7 @@ lists:
                 a champ, a natural, a pro, interesting, cozy, warm, cold, lucky,
                 # states and weather: nothing here names a place, a hazard, a size or a speed
                 quiet, simple, easy, sweet, kind, brave, strong, busy, hungry, sad, shy, curious,
-                cool, loud, noisy, sunny, cloudy, not bad, not bad at all, long day,
+                cool, loud, noisy, sunny, cloudy, not bad,
                 doing great, doing well, doing good, doing super, doing amazing, doing awesome,
                 birthday, my birthday, proud of you, so proud of you, ready, awake, good at this,
                 so good at this, great at this]
@@ -621,9 +621,9 @@ lists:
                 that tickles, it works, that works, it worked, i love you, love you,
                 i love you so much, love you so much, i missed you, missed you, i like that,
                 i like it, i like you, thank goodness, sounds good, sounds great, makes sense,
-                i see, got it, i get it, for sure, of course, i hope so, having fun,
-                you did great, you did good, you did well, you did amazing, thanks for that,
-                thank you for that, happy to see you, glad to see you, did you sleep well,
+                i see, got it, i get it, of course, i hope so, having fun,
+                you did great, you did good, you did well, you did amazing,
+                happy to see you, glad to see you, did you sleep well,
                 did you have fun, are you ok, are you okay, can you hear me, do you like it,
                 do you like that, lets get started, its me, it is me, its just me,
                 thats my boy, thats my girl, atta boy, attaboy, atta girl, attagirl,
@@ -637,8 +637,9 @@ lists:
   chat_activity: [practicing, practising, practiced, practised, learning, trying, working,
                   thinking, listening, smiling, laughing, a demo, the demo, a test, the test,
                   a game]
-  chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately,
-              for today, for now, for the day, for tonight]
+  # No durations ("for the day", "for now"): after a command they say how long it goes on,
+  # a period between or not ("Walk forward. For the day.").
+  chat_time: [today, tonight, this morning, this evening, this afternoon, these days, lately]
 
   # --- references, corrections, refusals --------------------------------------------------------
   again: [again, one more time, once more, once again, one more, another time, same again,
@@ -698,6 +699,9 @@ intents:
     - "{move_verb} <motion_amount> {move_direction:commands} [{manner}]"
     - "{walk_verb:default} <motion_amount> [{move_direction:commands}] [{manner}]"
     - "take <steps> [{move_direction:commands}] [{manner}]"
+  # Steps with no verb ("two steps forward"): a motion, but after a comma behind a counted
+  # clause ("walk forward 2, 3 steps") a range or a correction, which grammar_plan.py refuses.
+  steps:
     - "<steps> [{move_direction:commands}] [{manner}]"
     - "{motion_phrase:commands} [<motion_amount>] [{manner}]"
   turn:

@@ -16,7 +16,10 @@ meaning of each intent of ``grammar.yaml``:
   with nothing "instead" after it ("never halt": go on), a negated reference ("never do that
   again") or a negated bare direction other than "instead of left" does not read (refused, so never
   verified);
-- a reference with nothing before it ("do that again, then sit") does not read either;
+- a reference with nothing before it ("do that again, then sit") does not read either, nor a
+  second count behind a counted clause after a comma or a connective ("turn left 2, 3 times",
+  "twice and three times": a range or a sum, not a product), nor "instead" after a plain command
+  ("turn left, walk forward instead": a correction, or both?);
 - joins place a step: ``after`` ("sit after you wave") before the previous step, ``before``
   ("before you sit, wave") after the rest of its sentence, ``prev`` ("but first") before the
   sentence's steps; ``or`` offers a choice (refused) unless a negation carries over it;
@@ -32,6 +35,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass, field
+from itertools import islice
 from math import prod
 
 from . import vocabulary as V
@@ -39,11 +43,15 @@ from .grammar import default_grammar
 from .grammar_match import Automaton, compile_grammar
 
 __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
-           "sentence_mark", "REFUSAL_REASONS"]
+           "sentence_mark", "REFUSAL_REASONS", "READ_LIMIT"]
 
-COMMAND_INTENTS = frozenset({"motion", "turn", "direction", "posture", "gesture", "stop",
+COMMAND_INTENTS = frozenset({"motion", "steps", "turn", "direction", "posture", "gesture", "stop",
                              "configured"})
 _SENTENCE = frozenset({"sentence", "question"})
+# A plan is read to at most this many commands: more than any config's max_commands (its
+# ceiling is 64), so a longer plan never equals the rule reading, and "9999 times, do that 9999
+# times" costs a thousand commands to read, not a hundred million.
+READ_LIMIT = 1000
 _CHAT_BOUNDARY = _SENTENCE | {"colon"}  # where small talk may start and end: its own sentence
 
 
@@ -80,8 +88,13 @@ class _Step:
     repeat: int = 1
     extra: int = 0
 
-    def expand(self) -> list[str]:
-        return list(self.once) * self.mult * (self.repeat + self.extra)
+    def expand(self, limit: int) -> list[str]:
+        """The step's commands, at most ``limit``: a count no budget allows ("9999 times, do that
+        9999 times") costs no more than ``limit`` to read, never its size in time and memory."""
+        if not self.once:
+            return []
+        times = min(self.mult * (self.repeat + self.extra), -(-limit // len(self.once)))
+        return (list(self.once) * times)[:limit]
 
 
 def _clauses(emissions) -> list[_Clause]:
@@ -114,7 +127,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
     start, held, chain = 0, None, None
     last: _Step | None = None
     undone: tuple[int | None, _Step] | None = None
-    lead, negated_before, going_on = 1, False, False
+    lead, negated_before, going_on, commanded_before = 1, False, False, False
     clauses = _clauses(emissions)
     for position, clause in enumerate(clauses):
         if clause.kind == "chat" and not _own_sentence(clauses, position):
@@ -136,6 +149,15 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         inherited = negated_before and intro in ("and", "or") and kind == "direction"
         if clause.has("instead"):
             going_on = False
+            if commanded_before:
+                # "turn left, walk forward instead" (or "..., twice instead", "... Good job
+                # instead."): instead of the turn, or as well? After a negation ("don't sit,
+                # stand instead") or an undo ("sit, no, stand instead") it is clear.
+                flags["ambiguous"] = True
+        if kind in COMMAND_INTENTS:
+            commanded_before = not clause.has("neg")
+        elif kind in ("undo", "cancel", "stay"):
+            commanded_before = False  # small talk, a greeting, a count keep what came before
         if clause.has("neg") and kind == "stop":
             going_on = True  # "don't hold still" asks to go on, unless something comes instead
         if clause.has("neg") and (kind not in COMMAND_INTENTS or
@@ -151,13 +173,15 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             negated_before = True
             continue
         negated_before = False
+        if intro == "or":
+            flags["ambiguous"] = True  # "walk forward 2 or 3 times": a choice, whatever follows
         if kind in COMMAND_INTENTS:
             once = _as_commands(clause.last("commands")) or _as_commands(clause.last("default"))
             count = clause.count()
             if count == 0:
                 flags["negated"] = True  # "wave zero times" asks for nothing
                 continue
-            if intro == "or":
+            if _second_count(clauses, position):
                 flags["ambiguous"] = True
             step = _Step(once, mult=min(count, limit), repeat=lead)
             lead, undone = 1, None
@@ -210,6 +234,8 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             # "do that again" with nothing before it: what is "that"? "X after the same again":
             # a reference is to what was said before it, never to be done ahead of it.
             flags["ambiguous"] = True
+        elif kind == "count" and _second_count(clauses, position):
+            flags["ambiguous"] = True
         elif kind in ("count", "repeat"):
             last.repeat = clause.count()
         elif kind == "again":
@@ -227,7 +253,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         return GrammarPlan((), "ambiguous")
     if flags["chat"]:
         return GrammarPlan((), "chat")
-    commands = tuple(c for step in steps for c in step.expand()[:limit])[:limit]
+    commands = tuple(islice((c for step in steps for c in step.expand(limit)), limit))
     if not commands and flags["greet"]:
         commands = ("WAVE",)
     if commands:
@@ -236,6 +262,30 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
         if flags[flag]:
             return GrammarPlan((), flag)
     return GrammarPlan((), "nothing")
+
+
+def _second_count(clauses: list[_Clause], position: int) -> bool:
+    """A second count right behind a counted clause, with no verb of its own: a range, a choice
+    or a sum, never a product ("turn left 2, 3 times", "turn left twice and three times", "walk
+    forward 2 steps and 3" were 6 commands), nor, after a comma, a second step ("walk forward 2,
+    3 steps"). A sentence mark between ("Wave twice. Twice."), nothing between ("two steps
+    three times": the product), a connective or a word before bare steps ("two steps and three
+    steps", "then three steps") and the same count again ("Step back once, just once.") keep
+    the reading as it was (bare steps with the same count are no emphasis: "turn left 3, 3
+    steps")."""
+    clause = clauses[position]
+    if not position or any(j in _SENTENCE for j in clause.joins):
+        return False
+    if clause.kind == "steps":
+        if clause.joins != ["comma"] or clause.slots[:1] != [("count", clause.last("count"))]:
+            return False
+    elif clause.kind != "count":
+        return False
+    elif not clause.joins and clause.slots[:1] == [("count", clause.last("count"))]:
+        return False  # said straight after: "take two steps three times" is the product
+    before = clauses[position - 1]
+    emphasis = clause.kind == "count" and before.count() == clause.count()
+    return before.has("count") and not before.has("neg") and not emphasis
 
 
 def _own_sentence(clauses: list[_Clause], position: int) -> bool:
@@ -298,7 +348,7 @@ class GrammarReader:
                 # but wave first."): name the last word, where the reading broke off.
                 unplaced = [w for w in tokens if w[0] not in ".!?,;:"][-1:]
             return Derived(None, tuple(unplaced), misplaced=bool(unplaced))
-        plans = {plan_of(d, limit=V.HUGE) for d in match.derivations}
+        plans = {plan_of(d, limit=READ_LIMIT) for d in match.derivations}
         if len(plans) != 1:
             return Derived(None, (), ambiguous=True)
         return Derived(plans.pop(), ())
