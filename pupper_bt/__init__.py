@@ -5,6 +5,9 @@ text or speech -> parser -> sanitize_commands() -> LanguageToTree -> py_trees tr
 
 from __future__ import annotations
 
+# Before the imports: the start-up cache (pupper_bt.cache) keys on it while they run.
+__version__ = "0.1.0"
+
 from .backends import make_backend
 from .backends.base import ActionState, Backend, BaseBackend, Progress
 from .backends.mock import MockBackend
@@ -42,7 +45,6 @@ from .robot_profile import RobotProfile
 from .supervise import NOT_INTERACTIVE, Supervisor
 from .hints import accept_flags
 
-__version__ = "0.1.0"
 
 # Speech pulls in numpy (and, on first use, faster-whisper): imported on first access, so a
 # text command never pays for it (PEP 562).

@@ -39,6 +39,7 @@ from typing import Mapping, Union
 
 __all__ = ["FORMAT", "Grammar", "GrammarError", "Word", "Seq", "Alt", "Opt", "Ref", "Slot",
            "NUMBER_LIST", "BODY_RULE", "UTTERANCE_RULES", "load_grammar", "default_grammar",
+           "default_grammar_key",
            "parse_template", "words_of"]
 
 FORMAT = "pupper_bt.grammar/1"
@@ -96,6 +97,9 @@ class Grammar:
     intents: Mapping[str, tuple[Node, ...]]
     source: str = "<grammar>"
     _cache: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __reduce__(self):  # pickled (pupper_bt.cache) without what was compiled from it
+        return (Grammar, (self.lists, self.rules, self.intents, self.source))
 
     def words(self) -> frozenset[str]:
         """Every word a template or a list can place (what the grammar knows at all)."""
@@ -356,10 +360,22 @@ def nullable(node: Node, rules: Mapping[str, Node]) -> bool:
     return nullable(rules[node.name], rules)
 
 
+def default_grammar_key() -> tuple[bytes, ...]:
+    """What the packaged grammar is derived from: the file's bytes and this module's source (the
+    key of its entry in the user's cache, and part of the key of what is compiled from it)."""
+    from ..cache import source_bytes
+
+    return ((resources.files("pupper_bt") / "data" / "grammar.yaml").read_bytes(),
+            source_bytes(__file__))
+
+
 @functools.lru_cache(maxsize=1)
 def default_grammar() -> Grammar:
-    """The packaged grammar, read once per process."""
-    return load_grammar()
+    """The packaged grammar, read once per process, and read from the user's cache
+    (:mod:`pupper_bt.cache`) while neither the file nor this module changes: no YAML parse then."""
+    from ..cache import cached
+
+    return cached("grammar", key=default_grammar_key(), build=load_grammar)
 
 
 def number_value(token: str) -> int | None:

@@ -28,7 +28,17 @@ __all__ = ["Automaton", "Match", "compile_grammar", "MAX_PATHS", "CLAUSE"]
 CLAUSE = "clause"  # the emission that starts each clause (its slots follow, "kind" among them)
 MAX_PATHS = 512  # live (state, emissions) pairs: more means a pathological input; fail closed
 _NUMBER = "#number"  # the edge label of the built-in {number} list
-_NUMBER_VALUE = object()  # an emission value filled with the matched number at run time
+
+
+class _NumberValue:
+    """The emission value filled with the matched number at run time; compared by identity, so
+    it is pickled as a reference to the one instance (a cached automaton keeps it)."""
+
+    def __reduce__(self) -> str:
+        return "_NUMBER_VALUE"
+
+
+_NUMBER_VALUE = _NumberValue()
 
 Emission = tuple[str, object]
 Cost = tuple[int, int]
@@ -142,6 +152,16 @@ class Automaton:
         self.states = len(self._eps)
         self._steps: dict[int, dict[str, tuple[tuple[int, tuple[Emission, ...]], ...]]] = {}
         self._finals: dict[int, tuple[tuple[Emission, ...], ...]] = {}
+        self._lock = threading.Lock()
+
+    def __getstate__(self) -> dict:
+        """The compiled states only (pupper_bt.cache): the steps are worked out again on use."""
+        state = dict(self.__dict__, _steps={}, _finals={})
+        del state["_lock"]
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
         self._lock = threading.Lock()
 
     # -- running --------------------------------------------------------------------------------

@@ -31,11 +31,14 @@ utterance, or the words the grammar could not place.
 from __future__ import annotations
 
 import functools
+import hashlib
 from dataclasses import dataclass, field
 from math import prod
 
+from ..cache import cached, source_bytes
+from . import grammar_match
 from . import vocabulary as V
-from .grammar import default_grammar
+from .grammar import default_grammar, default_grammar_key
 from .grammar_match import Automaton, compile_grammar
 
 __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
@@ -305,4 +308,14 @@ def grammar_reader(configured: tuple[tuple[str, str], ...] = ()) -> GrammarReade
     tricks = {" ".join(p): e.value for items in V.LEXICON.values() for p, e in items
               if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
     grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
-    return GrammarReader(compile_grammar(grammar), grammar.words())
+
+    def build() -> tuple[Automaton, frozenset[str]]:
+        return compile_grammar(grammar), grammar.words()
+
+    # Compiling is most of a CLI start's work: the user's cache keeps it while the grammar file,
+    # the compiler and the filled lists (in their order, which numbers the states) stay the same.
+    # One file per set of config phrases, so two configs used in turn do not evict each other.
+    name = "grammar-automaton-" + hashlib.sha256(repr(phrases).encode("utf-8")).hexdigest()[:12]
+    automaton, known = cached(name, build=build, key=(
+        *default_grammar_key(), source_bytes(grammar_match.__file__), repr(phrases), repr(tricks)))
+    return GrammarReader(automaton, known)
