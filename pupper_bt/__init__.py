@@ -5,68 +5,62 @@ text or speech -> parser -> sanitize_commands() -> LanguageToTree -> py_trees tr
 
 from __future__ import annotations
 
-# Before the imports: the start-up cache (pupper_bt.cache) keys on it while they run.
 __version__ = "0.1.0"
 
-from .backends import make_backend
-from .backends.base import ActionState, Backend, BaseBackend, Progress
-from .backends.mock import MockBackend
-from .backends.pupper_v3 import PupperV3Backend
-from .backends.ros2 import Ros2Backend
-from .backends.sim import SimBackend
-from .behaviours import CommandAction, CommandOutcome, StopFallback, guarded
-from .clock import Clock, FakeClock, LockstepClock, MonotonicClock
-from .commands import DEFAULT_CONFIG_PATH, Command, CommandConfig, CommandSpec, load_config
-from .compiler import Compiled, LanguageToTree, build_tree, clean_utterance
-from .errors import (
-    BackendError,
-    ConfigError,
-    InputError,
-    ParserError,
-    PupperError,
-    TranscriptionError,
-    TreeFileError,
-)
-from .executive import ExecutionReport, Executive
-from .guard import SafetyGuard
-from .karel import KarelPupper, execute_commands
-from .kinematics import KinematicModel, Pose, Posture
-from .parsers import MockParser, Parser, make_parser
-from .parsers.auto import choose_parser
-from .parsers.ollama import OllamaParser
-from .parsers.openai_compat import OpenAICompatibleParser
-from .prompt import DEFAULT_PROMPT_PATH, load_prompt, render_prompt
-from .parsers.rules import RuleParser, RuleResult
-from .pipeline import Pipeline, Turn
-from .sanitize import Plan, answer_items, sanitize_commands
-from .terminal import printable
-from .confirm import TerminalConfirm
-from .robot_profile import RobotProfile
-from .supervise import NOT_INTERACTIVE, Supervisor
-from .hints import accept_flags
-
-
-# Speech pulls in numpy (and, on first use, faster-whisper): imported on first access, so a
-# text command never pays for it (PEP 562).
-_LAZY = {"Transcriber": "speech", "Transcript": "speech", "record_audio": "speech",
-         "speech_to_text": "speech", "Listener": "voice", "ListenOptions": "voice",
-         "AudioSource": "voice", "MicrophoneSource": "voice", "WavStreamSource": "voice",
-         "StopWordSpotter": "voice"}
+# Every public name is imported on first access (PEP 562), so a program pays only for what it
+# uses: a text command never imports speech (numpy, faster-whisper), the ROS 2 or real-robot
+# backends, the language-model clients or the robot profiles.
+_LAZY = {name: module for module, names in {
+    "backends": ("make_backend",),
+    "backends.base": ("ActionState", "Backend", "BaseBackend", "Progress"),
+    "backends.mock": ("MockBackend",),
+    "backends.pupper_v3": ("PupperV3Backend",),
+    "backends.ros2": ("Ros2Backend",),
+    "backends.sim": ("SimBackend",),
+    "behaviours": ("CommandAction", "CommandOutcome", "StopFallback", "guarded"),
+    "clock": ("Clock", "FakeClock", "LockstepClock", "MonotonicClock"),
+    "commands": ("DEFAULT_CONFIG_PATH", "Command", "CommandConfig", "CommandSpec", "load_config"),
+    "compiler": ("Compiled", "LanguageToTree", "build_tree", "clean_utterance"),
+    "errors": ("BackendError", "ConfigError", "InputError", "ParserError", "PupperError",
+               "TranscriptionError", "TreeFileError"),
+    "executive": ("ExecutionReport", "Executive"),
+    "guard": ("SafetyGuard",),
+    "karel": ("KarelPupper", "execute_commands"),
+    "kinematics": ("KinematicModel", "Pose", "Posture"),
+    "parsers": ("MockParser", "Parser", "make_parser"),
+    "parsers.auto": ("choose_parser",),
+    "parsers.ollama": ("OllamaParser",),
+    "parsers.openai_compat": ("OpenAICompatibleParser",),
+    "prompt": ("DEFAULT_PROMPT_PATH", "load_prompt", "render_prompt"),
+    "parsers.rules": ("RuleParser", "RuleResult"),
+    "pipeline": ("Pipeline", "Turn"),
+    "sanitize": ("Plan", "answer_items", "sanitize_commands"),
+    "terminal": ("printable",),
+    "confirm": ("TerminalConfirm",),
+    "robot_profile": ("RobotProfile",),
+    "supervise": ("NOT_INTERACTIVE", "Supervisor"),
+    "hints": ("accept_flags",),
+    "speech": ("Transcriber", "Transcript", "record_audio", "speech_to_text"),
+    "voice": ("Listener", "ListenOptions", "AudioSource", "MicrophoneSource", "WavStreamSource",
+              "StopWordSpotter"),
+}.items() for name in names}
 
 
 def __getattr__(name: str):
-    if name == "evaluate":
-        # The report tables, imported on first use: a text command never pays for them.
-        import importlib
+    import importlib
 
+    if name == "evaluate":  # the report tables, a subpackage
         return importlib.import_module(".evaluate", __name__)
     if name in _LAZY:
-        import importlib
-
         value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
         globals()[name] = value
         return value
     raise AttributeError(f"module 'pupper_bt' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
+
 
 __all__ = [
     "ActionState",

@@ -16,6 +16,7 @@ lasts at most :data:`MAX_DURATION_S`, and booleans are not numbers.
 
 from __future__ import annotations
 
+import hashlib
 import re
 from enum import Enum
 from importlib import resources
@@ -141,7 +142,7 @@ class CommandSpec(BaseModel):
     ``phrases`` are what people say for it ("lie down"), used by the prompt and the mock parser.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     kind: CommandKind
     linear_x_mps: StrictFloat = 0.0
@@ -165,7 +166,7 @@ class CommandSpec(BaseModel):
 class Limits(BaseModel):
     """The config's own speed caps; each may be raised only up to Pupper v3's ceiling."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     max_linear_mps: StrictFloat = DEFAULT_MAX_LINEAR_MPS
     max_angular_radps: StrictFloat = DEFAULT_MAX_ANGULAR_RADPS
@@ -249,12 +250,12 @@ def _check_spec(name: Command, spec: CommandSpec, limits: Limits) -> InitErrorDe
 class CommandConfig(BaseModel):
     """The allow-list: every enabled command's spec, the plan-level limits. Immutable once loaded."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     max_commands: StrictInt = Field(8, ge=1, le=64)
     max_travel_m: StrictFloat = DEFAULT_MAX_TRAVEL_M
     max_rotation_rad: StrictFloat = DEFAULT_MAX_ROTATION_RAD
-    limits: Limits = Limits()
+    limits: Limits = Field(default_factory=Limits)  # a factory: no validation at import
     commands: Mapping[Command, CommandSpec]
     #: Real robots' profiles by name (see robot_profile.py); each is checked at load.
     robots: Mapping[StrictStr, RobotProfile] = {}
@@ -451,9 +452,36 @@ def load_config(path: str | Path | None = None) -> CommandConfig:
     if path is None and _DEFAULT is not None:
         return _DEFAULT  # immutable, and the sanitizer's default: read the packaged file once
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
-    config = load_model(source, CommandConfig, error=ConfigError, what="config file",
-                        hint=f"check the {flag_hint('--config', '--config ')}path (the default is "
-                        f"{DEFAULT_CONFIG_PATH})")
+    config = _checked(source)
     if path is None:
         _DEFAULT = config
     return config
+
+
+def _checked(source: Path) -> CommandConfig:
+    """The config in ``source``, validated; from the user's cache (pupper_bt.cache) when the same
+    bytes were validated by the same code before, since checking them (pydantic's schemas for every
+    model, robot profiles included) is a third of a CLI start. The bytes read here are the ones
+    validated and the ones the entry is keyed on."""
+    import pydantic_core
+
+    from . import jsonfile, robot_profile
+    from .cache import cached, source_bytes
+
+    hint = (f"check the {flag_hint('--config', '--config ')}path (the default is "
+            f"{DEFAULT_CONFIG_PATH})")
+    try:
+        content = source.read_bytes()
+    except OSError:  # load_model says what is wrong, in its words
+        content = None
+
+    def build() -> CommandConfig:
+        return load_model(source, CommandConfig, error=ConfigError, what="config file", hint=hint,
+                          content=content)
+
+    if content is None:
+        return build()
+    where = hashlib.sha256(str(source.resolve()).encode("utf-8")).hexdigest()[:12]
+    return cached(f"config-{where}", build=build, key=(
+        content, str(source), source_bytes(__file__, robot_profile.__file__, jsonfile.__file__),
+        pydantic_core.__version__))

@@ -51,10 +51,14 @@ def loads_bounded(text: str | bytes, *, max_depth: int = MAX_JSON_DEPTH) -> Any:
     return value
 
 
-def load_model(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str) -> M:
-    """``model`` validated from the JSON in ``path``; ``error`` (with ``what`` and ``hint``) if not."""
+def load_model(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str,
+               content: bytes | None = None) -> M:
+    """``model`` validated from the JSON in ``path``; ``error`` (with ``what`` and ``hint``) if not.
+    ``content``: the file's bytes when the caller has read them already (the same bytes it keys a
+    cache on), so the file is not read a second time."""
     try:
-        data = loads_bounded(path.read_text(encoding="utf-8"))
+        text = content.decode("utf-8") if content is not None else path.read_text(encoding="utf-8")
+        data = loads_bounded(text)
     except JsonTooDeep as exc:
         raise error(f"{what} {path} nests more than {MAX_JSON_DEPTH} levels deep: {hint}") from exc
     except FileNotFoundError as exc:

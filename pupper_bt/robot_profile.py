@@ -44,7 +44,7 @@ Layout = Literal["mux", "no-mux"]
 
 
 class _Frozen(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
 
 class RobotTopics(_Frozen):
@@ -105,8 +105,8 @@ class RobotProfile(_Frozen):
 
     description: StrictStr = ""
     layout: Layout = "mux"
-    topics: RobotTopics = RobotTopics()
-    services: RobotServices = RobotServices()
+    topics: RobotTopics = Field(default_factory=RobotTopics)  # factories: no validation at import
+    services: RobotServices = Field(default_factory=RobotServices)
     walking_controller: StrictStr = "neural_controller"
     #: Deactivated when walking is activated (strict switch): the other gait, the animation's.
     deactivate_on_stand: tuple[StrictStr, ...] = (
@@ -127,7 +127,7 @@ class RobotProfile(_Frozen):
     blend_s: StrictFloat = Field(1.0, ge=0.0, le=10.0)
     #: Added to an animation's duration for its timeout.
     animation_margin_s: StrictFloat = Field(3.0, ge=0.0, le=30.0)
-    speeds: SpeedBand = SpeedBand()
+    speeds: SpeedBand = Field(default_factory=SpeedBand)
     commands: Mapping[StrictStr, RobotCommand] = {}
 
     @property

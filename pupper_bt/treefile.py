@@ -32,7 +32,7 @@ MAX_TREE_COMMANDS = 64
 
 
 class Repeat(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     repeat: int = Field(ge=1, le=16)
     steps: list["Step"] = Field(min_length=1)
@@ -48,11 +48,12 @@ Step = Annotated[
     Union[Annotated[Command, Tag("command")], Annotated[Repeat, Tag("repeat")]],
     Discriminator(_step_kind),
 ]
-Repeat.model_rebuild()
+# No Repeat.model_rebuild() here: "Step" is resolved from this module when Repeat is first used
+# (defer_build), so importing the module (the CLI's --tree help does) builds no schema.
 
 
 class TreeFile(BaseModel):
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     format: Literal["pupper_bt.tree/1"] = TREE_FORMAT
     name: str = Field(pattern=r"^[A-Za-z0-9_\-]{1,64}$")

@@ -10,7 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from pupper_bt import FakeClock, MockBackend, load_config
+# The start-up cache (pupper_bt.cache) of this test run: empty at first, as on a clean clone, so
+# the suite builds it; never the user's own (set before pupper_bt is imported, and inherited by
+# every subprocess the tests start).
+_CACHE = tempfile.TemporaryDirectory(prefix="pupper_bt-tests-cache-")
+os.environ["PUPPER_BT_CACHE"] = _CACHE.name
+
+from pupper_bt import FakeClock, MockBackend, load_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
