@@ -186,11 +186,18 @@ class Automaton:
             merged: dict[str, list[tuple[int, tuple[Emission, ...], Cost]]] = {}
             finals: list[tuple[tuple[Emission, ...], Cost]] = []
             for s, emits in self._closure(state):
+                tokens = self._tok[s]
+                if s != self.final and not tokens:
+                    continue
+                # The cost adds up along a path: the closure's part once, then each edge's own
+                # (a word edge emits nothing, so most edges cost exactly what the closure did).
+                base = _cost(emits)
                 if s == self.final:
-                    finals.append((emits, _cost(emits)))
-                for token, edges in self._tok[s].items():
-                    bucket = merged.setdefault(token, [])
-                    bucket.extend((nxt, emits + more, _cost(emits + more)) for nxt, more in edges)
+                    finals.append((emits, base))
+                for token, edges in tokens.items():
+                    merged.setdefault(token, []).extend(
+                        (nxt, emits + more, _plus(base, _cost(more)) if more else base)
+                        for nxt, more in edges)
             steps = {token: tuple(dict.fromkeys(edges)) for token, edges in merged.items()}
             with self._lock:
                 self._finals[state] = tuple(dict.fromkeys(finals))
@@ -259,6 +266,10 @@ class Automaton:
                     ends[emissions(cell) + tail] = (cost[0] + extra[0], cost[1] + extra[1])
         best = min(ends.values(), default=None)
         return Match(tuple(d for d, cost in ends.items() if cost == best), tuple(unplaced))
+
+
+def _plus(a: Cost, b: Cost) -> Cost:
+    return (a[0] + b[0], a[1] + b[1])
 
 
 def _cost(emits: tuple[Emission, ...]) -> Cost:
