@@ -307,9 +307,9 @@ def grammar_reader(configured: tuple[tuple[str, str], ...] = ()) -> GrammarReade
     phrases = {phrase.lower().replace("'", ""): name for phrase, name in configured}
     tricks = {" ".join(p): e.value for items in V.LEXICON.values() for p, e in items
               if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
-    grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
 
     def build() -> tuple[Automaton, frozenset[str]]:
+        grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
         return compile_grammar(grammar), grammar.words()
 
     # Compiling is most of a CLI start's work: the user's cache keeps it while the grammar file,

@@ -245,10 +245,17 @@ def vocabulary_corrector(*, extra: Iterable[str] = (), protected: Iterable[str] 
     filler it ignores), with meanings for ties and its sensitive words, correcting only toward
     ``targets`` (default :func:`correction_targets`). Cheap: the index is built on the first
     correction."""
-    return SpellCorrector(vocabulary_words() | frozenset(extra), protected=protected,
-                          meaning=vocabulary_meanings(), sensitive=vocabulary_sensitive(),
-                          targets=correction_targets() if targets is None else targets,
-                          phrases=command_phrases())
+    from ..cache import cached, source_bytes
+    from . import vocabulary as V
+
+    # The word sets, from the user's cache while the vocabulary and this module stay the same.
+    words, meanings, sensitive, default_targets, phrases = cached(
+        "speller", key=(*V.cache_key(), source_bytes(__file__)), build=lambda: (
+            vocabulary_words(), vocabulary_meanings(), vocabulary_sensitive(),
+            correction_targets(), command_phrases()))
+    return SpellCorrector(words | frozenset(extra), protected=protected, meaning=meanings,
+                          sensitive=sensitive, phrases=phrases,
+                          targets=default_targets if targets is None else targets)
 
 
 class SpellCorrector:

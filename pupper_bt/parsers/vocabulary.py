@@ -342,11 +342,21 @@ def build_lexicon(
 def _packaged_lexicon() -> tuple[dict[str, tuple[tuple[tuple[str, ...], Entry], ...]], int]:
     """:func:`build_lexicon` of the packaged table, checked and built once per change of this
     module, of the grammar file or of the command names (the cache's key)."""
-    from ..cache import cached, source_bytes
+    from ..cache import cached
+
+    return cached("vocabulary", build=build_lexicon, key=cache_key())
+
+
+def cache_key() -> tuple[bytes | str, ...]:
+    """What the packaged vocabulary is made of, for the user's cache: the grammar file, this
+    module and its word sets (their source) and the command names. Readers that cache something
+    derived from the vocabulary (the speller's word sets) key on it too."""
+    from ..cache import source_bytes
+    from . import word_sets
     from .grammar import default_grammar_key
 
-    return cached("vocabulary", build=build_lexicon, key=(
-        *default_grammar_key(), source_bytes(__file__), repr(sorted(COMMAND_NAMES))))
+    return (*default_grammar_key(), source_bytes(__file__, word_sets.__file__),
+            repr(sorted(COMMAND_NAMES)))
 
 
 LEXICON, MAX_PHRASE_TOKENS = _packaged_lexicon()
