@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
 import json
 import logging
 import os
@@ -22,21 +23,30 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from .backends import BACKENDS, make_backend
-from .clock import FakeClock, MonotonicClock
-from .commands import load_config
-from .confirm import TerminalConfirm
-from .errors import HistoryError, InputError, PupperError
-from .hints import accept_flags
-from .history import append_record, check_history, new_record_id, utterance_record
-from .karel import KarelPupper
-from .parsers import PARSERS, make_parser
-from .pipeline import Pipeline, Turn
-from .render import graphviz_available, render, unicode_tree
-from .signals import INTERRUPTED_EXIT_CODE, StopSignals
-from .supervise import Supervisor, check_real_run, real_robot_only
-from .terminal import EscapingFormatter, error_line, printable
-from .treefile import example_trees
+# Importing the CLI's modules makes tens of thousands of objects that live as long as the
+# process: the cycle collector would walk them again and again on the way, a tenth of a start
+# (bench/bench_startup.py). It is off for the imports only, and back on whatever they raise.
+_COLLECTING = gc.isenabled()
+gc.disable()
+try:
+    from .backends import BACKENDS, make_backend
+    from .clock import FakeClock, MonotonicClock
+    from .commands import load_config
+    from .confirm import TerminalConfirm
+    from .errors import HistoryError, InputError, PupperError
+    from .hints import accept_flags
+    from .history import append_record, check_history, new_record_id, utterance_record
+    from .karel import KarelPupper
+    from .parsers import PARSERS, make_parser
+    from .pipeline import Pipeline, Turn
+    from .render import graphviz_available, render, unicode_tree
+    from .signals import INTERRUPTED_EXIT_CODE, StopSignals
+    from .supervise import Supervisor, check_real_run, real_robot_only
+    from .terminal import EscapingFormatter, error_line, printable
+    from .treefile import example_trees
+finally:
+    if _COLLECTING:
+        gc.enable()
 
 __all__ = ["main", "build_arg_parser"]
 

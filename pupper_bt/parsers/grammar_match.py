@@ -130,7 +130,8 @@ class _Builder:
 
 
 class Automaton:
-    """The compiled grammar. Thread-safe; each state's steps are computed once, on first use."""
+    """The compiled grammar. Thread-safe; each state's closure and each (state, word) step are
+    computed once, on first use."""
 
     def __init__(self, grammar: Grammar):
         # <body> (used by <clause>) is any intent's template, marked by the intent's name.
@@ -150,13 +151,14 @@ class Automaton:
         self.final = b.build(rules["end"], clause_end)
         self._eps, self._tok = b.eps, b.tok
         self.states = len(self._eps)
-        self._steps: dict[int, dict[str, tuple[tuple[int, tuple[Emission, ...]], ...]]] = {}
-        self._finals: dict[int, tuple[tuple[Emission, ...], ...]] = {}
+        self._entries: dict[int, tuple[tuple[dict, tuple[Emission, ...], Cost], ...]] = {}
+        self._steps: dict[tuple[int, str], tuple[tuple[int, tuple[Emission, ...], Cost], ...]] = {}
+        self._finals: dict[int, tuple[tuple[tuple[Emission, ...], Cost], ...]] = {}
         self._lock = threading.Lock()
 
     def __getstate__(self) -> dict:
         """The compiled states only (pupper_bt.cache): the steps are worked out again on use."""
-        state = dict(self.__dict__, _steps={}, _finals={})
+        state = dict(self.__dict__, _entries={}, _steps={}, _finals={})
         del state["_lock"]
         return state
 
@@ -180,29 +182,44 @@ class Automaton:
                     stack.append((nxt, emits + more, path | {nxt}))
         return found
 
-    def _step(self, state: int) -> dict[str, tuple[tuple[int, tuple[Emission, ...], Cost], ...]]:
-        steps = self._steps.get(state)
-        if steps is None:
-            merged: dict[str, list[tuple[int, tuple[Emission, ...], Cost]]] = {}
+    def _closed(self, state: int) -> tuple[tuple[dict, tuple[Emission, ...], Cost], ...]:
+        """The epsilon closure of ``state`` as (token edges, emissions, cost) of each state in it
+        that reads a token; the accepting paths in it go to ``_finals``. Computed once per state."""
+        entries = self._entries.get(state)
+        if entries is None:
+            found: list[tuple[dict, tuple[Emission, ...], Cost]] = []
             finals: list[tuple[tuple[Emission, ...], Cost]] = []
             for s, emits in self._closure(state):
                 tokens = self._tok[s]
-                if s != self.final and not tokens:
-                    continue
-                # The cost adds up along a path: the closure's part once, then each edge's own
-                # (a word edge emits nothing, so most edges cost exactly what the closure did).
-                base = _cost(emits)
                 if s == self.final:
-                    finals.append((emits, base))
-                for token, edges in tokens.items():
-                    merged.setdefault(token, []).extend(
-                        (nxt, emits + more, _plus(base, _cost(more)) if more else base)
-                        for nxt, more in edges)
-            steps = {token: tuple(dict.fromkeys(edges)) for token, edges in merged.items()}
+                    finals.append((emits, _cost(emits)))
+                if tokens:
+                    found.append((tokens, emits, _cost(emits)))
+            entries = tuple(found)
             with self._lock:
                 self._finals[state] = tuple(dict.fromkeys(finals))
-                self._steps[state] = steps
-        return steps
+                self._entries[state] = entries
+        return entries
+
+    def _step(self, state: int, label: str) -> tuple[tuple[int, tuple[Emission, ...], Cost], ...]:
+        """The edges from ``state`` on ``label`` (through its closure), in closure order, each
+        with the emissions and cost it adds. Only the label asked for is worked out (a state can
+        read hundreds), and kept when the grammar has it there: an unknown word costs a lookup
+        per closure state and never grows the memo."""
+        edges = self._steps.get((state, label))
+        if edges is None:
+            merged: list[tuple[int, tuple[Emission, ...], Cost]] = []
+            for tokens, emits, base in self._closed(state):
+                out = tokens.get(label)
+                if out:
+                    # The cost adds up along a path: a word edge emits nothing and adds nothing.
+                    merged.extend((nxt, emits + more, _plus(base, _cost(more)) if more else base)
+                                  for nxt, more in out)
+            edges = tuple(dict.fromkeys(merged))
+            if edges:
+                with self._lock:
+                    self._steps[(state, label)] = edges
+        return edges
 
     def match(self, tokens: list[str] | tuple[str, ...]) -> Match:
         """Every plainest derivation of ``tokens`` (see :class:`Match`), in one pass.
@@ -235,7 +252,7 @@ class Automaton:
             label = _NUMBER if number is not None else token
             nxt: dict[int, tuple[Cost, dict[int, None]]] = {}
             for state, (cost, paths) in live.items():
-                for target, more, extra in self._step(state).get(label, ()):
+                for target, more, extra in self._step(state, label):
                     if number is not None:
                         more = tuple((k, number if v is _NUMBER_VALUE else v) for k, v in more)
                     total = (cost[0] + extra[0], cost[1] + extra[1])
@@ -260,7 +277,7 @@ class Automaton:
 
         ends: dict[tuple[Emission, ...], Cost] = {}
         for state, (cost, paths) in live.items():
-            self._step(state)
+            self._closed(state)
             for tail, extra in self._finals[state]:
                 for cell in paths:
                     ends[emissions(cell) + tail] = (cost[0] + extra[0], cost[1] + extra[1])
