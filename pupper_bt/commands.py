@@ -16,7 +16,6 @@ lasts at most :data:`MAX_DURATION_S`, and booleans are not numbers.
 
 from __future__ import annotations
 
-import hashlib
 import re
 from enum import Enum
 from importlib import resources
@@ -38,7 +37,8 @@ from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from .errors import ConfigError
 from .hints import flag_hint
-from .jsonfile import load_model
+from . import robot_profile
+from .jsonfile import load_checked
 from .robot_profile import MAX_ANIMATION_S, ActiveRobot, RobotProfile, check_motion, derive_commands
 
 __all__ = [
@@ -452,36 +452,11 @@ def load_config(path: str | Path | None = None) -> CommandConfig:
     if path is None and _DEFAULT is not None:
         return _DEFAULT  # immutable, and the sanitizer's default: read the packaged file once
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
-    config = _checked(source)
+    # Through the user's cache (pupper_bt.cache): the same bytes checked by the same code before.
+    config = load_checked(source, CommandConfig, error=ConfigError, what="config file",
+                          hint=f"check the {flag_hint('--config', '--config ')}path (the default "
+                          f"is {DEFAULT_CONFIG_PATH})", code=(__file__, robot_profile.__file__))
     if path is None:
         _DEFAULT = config
     return config
 
-
-def _checked(source: Path) -> CommandConfig:
-    """The config in ``source``, validated; from the user's cache (pupper_bt.cache) when the same
-    bytes were validated by the same code before, since checking them (pydantic's schemas for every
-    model, robot profiles included) is a third of a CLI start. The bytes read here are the ones
-    validated and the ones the entry is keyed on."""
-    import pydantic_core
-
-    from . import jsonfile, robot_profile
-    from .cache import cached, source_bytes
-
-    hint = (f"check the {flag_hint('--config', '--config ')}path (the default is "
-            f"{DEFAULT_CONFIG_PATH})")
-    try:
-        content = source.read_bytes()
-    except OSError:  # load_model says what is wrong, in its words
-        content = None
-
-    def build() -> CommandConfig:
-        return load_model(source, CommandConfig, error=ConfigError, what="config file", hint=hint,
-                          content=content)
-
-    if content is None:
-        return build()
-    where = hashlib.sha256(str(source.resolve()).encode("utf-8")).hexdigest()[:12]
-    return cached(f"config-{where}", build=build, key=(
-        content, str(source), source_bytes(__file__, robot_profile.__file__, jsonfile.__file__),
-        pydantic_core.__version__))

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ValidationError
 
 from .errors import PupperError
 
-__all__ = ["load_model", "loads_bounded", "JsonTooDeep", "MAX_JSON_DEPTH"]
+__all__ = ["load_model", "load_checked", "loads_bounded", "JsonTooDeep", "MAX_JSON_DEPTH"]
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -78,3 +78,26 @@ def load_model(path: Path, model: type[M], *, error: type[PupperError], what: st
         where = ".".join(str(p) for p in first["loc"]) or "(top level)"
         more = f" (+{exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
         raise error(f"{what} {path}: field {where}: {first['msg']}{more}") from exc
+
+
+def load_checked(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str,
+                 code: tuple[str, ...]) -> M:
+    """:func:`load_model`, through the user's cache (:mod:`pupper_bt.cache`): a file whose bytes
+    were validated before by the same code (``code``: the ``__file__`` of the modules whose
+    validators check it; this one and pydantic's version count too) is read back, not checked
+    again (pydantic builds every model's schema for that: a third of a CLI start). The bytes read
+    here are both the ones validated and the ones the entry is keyed on."""
+    import hashlib
+
+    import pydantic_core
+
+    from .cache import cached, source_bytes
+
+    try:
+        content = path.read_bytes()
+    except OSError:  # load_model says what is wrong, in its words
+        return load_model(path, model, error=error, what=what, hint=hint)
+    where = hashlib.sha256(str(path.resolve()).encode("utf-8")).hexdigest()[:12]
+    return cached(f"{model.__name__.lower()}-{where}", key=(
+        content, str(path), source_bytes(*code, __file__), pydantic_core.__version__),
+        build=lambda: load_model(path, model, error=error, what=what, hint=hint, content=content))

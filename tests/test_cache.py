@@ -123,7 +123,7 @@ def test_decisions_are_the_same_cold_warm_corrupt_and_stale(tmp_path):
     assert len(reference) > 1000
     assert _decisions(where) == reference  # cold: builds every entry
     files = sorted(where.glob("*.pickle"))
-    assert {f.name.split("-")[0].split(".")[0] for f in files} >= {"grammar", "config"}
+    assert {f.name.split("-")[0].split(".")[0] for f in files} >= {"grammar", "commandconfig"}
     assert _decisions(where) == reference  # warm: reads them back
     for f in files:  # corrupt every payload (the header's hash no longer matches)
         data = f.read_bytes()
