@@ -125,7 +125,7 @@ class CommandSpec(BaseModel):
     command does to the robot, so a config-added one is modelled, not ignored.
     """
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     kind: CommandKind
     linear_x_mps: StrictFloat = 0.0
@@ -161,7 +161,7 @@ class CommandSpec(BaseModel):
 class Limits(BaseModel):
     """The config's own speed caps; each may be raised only up to Pupper v3's ceiling."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     max_linear_mps: StrictFloat = DEFAULT_MAX_LINEAR_MPS
     max_angular_radps: StrictFloat = DEFAULT_MAX_ANGULAR_RADPS

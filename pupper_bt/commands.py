@@ -35,7 +35,8 @@ from .command_spec import bound_error as _bound
 from .command_spec import check_spec as _check_spec
 from .errors import ConfigError
 from .hints import flag_hint
-from .jsonfile import load_model
+from . import command_spec, robot_profile
+from .jsonfile import load_checked
 from .robot_profile import ActiveRobot, RobotProfile, check_motion, derive_commands
 
 __all__ = [
@@ -49,12 +50,12 @@ __all__ = [
 class CommandConfig(BaseModel):
     """The allow-list: every enabled command's spec, the plan-level limits. Immutable once loaded."""
 
-    model_config = ConfigDict(frozen=True, extra="forbid")
+    model_config = ConfigDict(frozen=True, extra="forbid", defer_build=True)
 
     max_commands: StrictInt = Field(8, ge=1, le=64)
     max_travel_m: StrictFloat = DEFAULT_MAX_TRAVEL_M
     max_rotation_rad: StrictFloat = DEFAULT_MAX_ROTATION_RAD
-    limits: Limits = Limits()
+    limits: Limits = Field(default_factory=Limits)  # a factory: no validation at import
     commands: Mapping[Command, CommandSpec]
     #: Real robots' profiles by name (see robot_profile.py); each is checked at load.
     robots: Mapping[StrictStr, RobotProfile] = {}
@@ -265,9 +266,11 @@ def load_config(path: str | Path | None = None) -> CommandConfig:
     if path is None and _DEFAULT is not None:
         return _DEFAULT  # immutable, and the sanitizer's default: read the packaged file once
     source = Path(path) if path is not None else DEFAULT_CONFIG_PATH
-    config = load_model(source, CommandConfig, error=ConfigError, what="config file",
-                        hint=f"check the {flag_hint('--config', '--config ')}path (the default is "
-                        f"{DEFAULT_CONFIG_PATH})")
+    # Through the user's cache (pupper_bt.cache): the same bytes checked by the same code before.
+    config = load_checked(source, CommandConfig, error=ConfigError, what="config file",
+                          hint=f"check the {flag_hint('--config', '--config ')}path (the default "
+                          f"is {DEFAULT_CONFIG_PATH})",
+                          code=(__file__, command_spec.__file__, robot_profile.__file__))
     if path is None:
         _DEFAULT = config
     return config

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ValidationError
 
 from .errors import PupperError
 
-__all__ = ["load_model", "loads_bounded", "JsonTooDeep", "MAX_JSON_DEPTH"]
+__all__ = ["load_model", "load_checked", "loads_bounded", "JsonTooDeep", "MAX_JSON_DEPTH"]
 
 M = TypeVar("M", bound=BaseModel)
 
@@ -51,10 +51,14 @@ def loads_bounded(text: str | bytes, *, max_depth: int = MAX_JSON_DEPTH) -> Any:
     return value
 
 
-def load_model(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str) -> M:
-    """``model`` validated from the JSON in ``path``; ``error`` (with ``what`` and ``hint``) if not."""
+def load_model(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str,
+               content: bytes | None = None) -> M:
+    """``model`` validated from the JSON in ``path``; ``error`` (with ``what`` and ``hint``) if not.
+    ``content``: the file's bytes when the caller has read them already (the same bytes it keys a
+    cache on), so the file is not read a second time."""
     try:
-        data = loads_bounded(path.read_text(encoding="utf-8"))
+        text = content.decode("utf-8") if content is not None else path.read_text(encoding="utf-8")
+        data = loads_bounded(text)
     except JsonTooDeep as exc:
         raise error(f"{what} {path} nests more than {MAX_JSON_DEPTH} levels deep: {hint}") from exc
     except FileNotFoundError as exc:
@@ -74,3 +78,26 @@ def load_model(path: Path, model: type[M], *, error: type[PupperError], what: st
         where = ".".join(str(p) for p in first["loc"]) or "(top level)"
         more = f" (+{exc.error_count() - 1} more)" if exc.error_count() > 1 else ""
         raise error(f"{what} {path}: field {where}: {first['msg']}{more}") from exc
+
+
+def load_checked(path: Path, model: type[M], *, error: type[PupperError], what: str, hint: str,
+                 code: tuple[str, ...]) -> M:
+    """:func:`load_model`, through the user's cache (:mod:`pupper_bt.cache`): a file whose bytes
+    were validated before by the same code (``code``: the ``__file__`` of the modules whose
+    validators check it; this one and pydantic's version count too) is read back, not checked
+    again (pydantic builds every model's schema for that: a third of a CLI start). The bytes read
+    here are both the ones validated and the ones the entry is keyed on."""
+    import hashlib
+
+    import pydantic_core
+
+    from .cache import cached, source_bytes
+
+    try:
+        content = path.read_bytes()
+    except OSError:  # load_model says what is wrong, in its words
+        return load_model(path, model, error=error, what=what, hint=hint)
+    where = hashlib.sha256(str(path.resolve()).encode("utf-8")).hexdigest()[:12]
+    return cached(f"{model.__name__.lower()}-{where}", key=(
+        content, str(path), source_bytes(*code, __file__), pydantic_core.__version__),
+        build=lambda: load_model(path, model, error=error, what=what, hint=hint, content=content))
