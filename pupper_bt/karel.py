@@ -19,6 +19,7 @@ from .backends.base import Backend, ensure_stopped
 from .clock import Clock, FakeClock, MonotonicClock
 from .commands import Command, CommandConfig, load_config
 from .compiler import build_tree
+from .errors import InputError
 from .executive import ExecutionReport, Executive
 from .sanitize import Plan
 
@@ -36,6 +37,11 @@ class KarelPupper:
     A command the config adds has its method too (LIE_DOWN: ``robot.lie_down()``), and
     ``robot.do("LIE_DOWN")`` runs any enabled command by name.
 
+    On the real robot (``mode="real"``) each method's plan is shown with its travel and rotation
+    and runs only after a person's yes: ``ask(question) -> bool`` (``question.plan``) asks it,
+    by default y/N at the terminal; without one the call is refused (InputError) before anything
+    connects.
+
     Each call blocks until the command finished, failed or timed out, and returns its
     ExecutionReport. Nothing is connected until the first command (constructors have no side
     effects). Mock mode runs in simulated time, so it prints at once; sim and real run in real time.
@@ -51,6 +57,7 @@ class KarelPupper:
         echo: Callable[[str], None] | None = print,
         namespace: str = "",
         rate_hz: float = 20.0,
+        ask: Callable[[object], bool] | None = None,
     ) -> None:
         if mode not in MODES:
             raise ValueError(f"mode must be one of {', '.join(MODES)}, not {mode!r}")
@@ -68,6 +75,8 @@ class KarelPupper:
                 backend = make_backend("ros2", clock=self.clock, config=self.config, namespace=namespace)
         self.backend = backend
         self._rate_hz = rate_hz
+        self._ask = ask
+        self._supervisor = None  # real mode: made at the first plan that needs a person's yes
         self._connected = False
         self._first_event = 0
         self.last_report: ExecutionReport | None = None
@@ -87,11 +96,32 @@ class KarelPupper:
 
         plan = commands if isinstance(commands, Plan) else Plan.of(commands)
         root = self.build(plan)  # a command the config does not enable: ConfigError, nothing runs
-        admitted = admit(plan, config=self.config)
+        admitted = self._supervised(admit(plan, config=self.config))
         report = self.run_tree(root if admitted is plan else self.build(admitted))
         if admitted is not plan and not plan.refused:
             report = replace(report, status="FAILURE", reason=admitted.reason or "")
         return report
+
+    def _supervised(self, plan: Plan) -> Plan:
+        """On the real robot a person says yes to every plan the methods run, as the lab's scripts
+        and the CLI have them do (:class:`~pupper_bt.supervise.Supervisor`): ``robot.stand()`` shows
+        the plan with its travel and rotation and asks y/N; a no runs STOP. With nobody to ask (stdin
+        not a terminal, no ``ask``), InputError before the robot is reached. Front ends that ask
+        about a whole turn themselves run it with :meth:`run_tree`, which does not ask again."""
+        if self.mode != "real":
+            return plan
+        from .supervise import NOT_INTERACTIVE, Supervisor, plan_needs_asking
+
+        if not plan_needs_asking(plan):
+            return plan
+        if self._supervisor is None:
+            from .confirm import TerminalConfirm
+
+            if self._ask is None and not TerminalConfirm.available():
+                log.info("real robot refused: %s", NOT_INTERACTIVE)
+                raise InputError(NOT_INTERACTIVE)
+            self._supervisor = Supervisor(config=self.config, ask=self._ask)
+        return self._supervisor.review_plan(plan)
 
     #: Called with the root after every tick of a run, in the thread that runs it (a live
     #: display, e.g. the web console's); keep it cheap. Set it on the instance.

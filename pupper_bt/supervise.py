@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import logging
 import sys
-from dataclasses import replace
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, TextIO
 
 from .commands import CommandConfig
@@ -22,7 +22,7 @@ from .errors import InputError
 from .hints import flag_hint
 from .sanitize import Plan
 
-__all__ = ["Supervisor", "plan_summary", "check_real_run", "real_robot_only", "NOT_INTERACTIVE",
+__all__ = ["Supervisor", "plan_summary", "plan_needs_asking", "check_real_run", "real_robot_only", "NOT_INTERACTIVE",
            "NO_SHORTCUT", "NO_LISTENING", "SUPERVISED_KEY"]
 
 log = logging.getLogger("pupper_bt")
@@ -68,22 +68,51 @@ class Supervisor:
     def review(self, turn: Any) -> Any:
         """The turn as it may run: unchanged (marked ``supervised: yes``) if the person said yes,
         else a STOP saying it was not confirmed. Refusals and a bare STOP are not asked about."""
-        if turn.plan.refused or turn.plan.names == ["STOP"] or getattr(turn, "error_kind", None):
+        if not plan_needs_asking(turn.plan) or getattr(turn, "error_kind", None):
             return turn
+        if self._asked(turn):
+            return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "yes"})
+        return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "no"}, plan=_not_confirmed(turn.plan))
+
+    def review_plan(self, plan: Plan) -> Plan:
+        """For a plan with no turn around it (``KarelPupper(mode="real")``'s ``robot.stand()``):
+        the plan if the person said yes, else a STOP saying it was not confirmed."""
+        if not plan_needs_asking(plan):
+            return plan
+        return plan if self._asked(_PlanQuestion(plan=plan)) else _not_confirmed(plan)
+
+    def _asked(self, turn: Any) -> bool:
         out = self._out if self._out is not None else sys.stderr
         print(f"On the real robot: {plan_summary(turn.plan.names, self._config)}", file=out, flush=True)
         if self._ask(turn):
-            return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "yes"})
+            return True
         log.info("plan %s not confirmed by the person supervising the robot", turn.plan.names)
-        return replace(turn, extra={**turn.extra, SUPERVISED_KEY: "no"}, plan=Plan.stop(
-            f"not confirmed ({', '.join(turn.plan.names)}): on the real robot a person says yes "
-            "to every plan"))
+        return False
 
     @staticmethod
     def confirmed(turn: Any) -> bool:
         """For ``Pipeline(confirm=...)``: an unverified plan runs only if the person said yes here
         (so they are asked once, not twice)."""
         return turn.extra.get(SUPERVISED_KEY) == "yes"
+
+
+@dataclass(frozen=True)
+class _PlanQuestion:
+    """What the question reads of a turn (:class:`~pupper_bt.confirm.TerminalConfirm`), for a plan alone."""
+
+    plan: Plan
+    decision: Any = None
+    extra: dict = field(default_factory=dict)
+
+
+def plan_needs_asking(plan: Plan) -> bool:
+    """A refusal or a bare STOP only stops the robot, which is always allowed."""
+    return not plan.refused and plan.names != ["STOP"]
+
+
+def _not_confirmed(plan: Plan) -> Plan:
+    return Plan.stop(f"not confirmed ({', '.join(plan.names)}): on the real robot a person says yes "
+                     "to every plan")
 
 
 def check_real_run(*, allow_unverified: bool, interactive: bool) -> None:

@@ -321,3 +321,47 @@ def test_the_voice_script_without_a_terminal_refuses_and_nothing_moves(robot, sp
         "error: the real robot runs only with a person at the terminal to confirm each plan "
         "(stdin is not a terminal): run it interactively"]
     moved_nothing(fresh(robot))
+
+
+# -- karel_pupper.py on the robot: the handout's robot.stand(), robot.move_forward(), ... ------------
+
+# What a student runs to try the real backend of karel_pupper.py, from llm_lab/.
+KAREL = """
+from karel_pupper import KarelPupper
+robot = KarelPupper(mode="real")
+for step in (robot.stand, robot.move_forward, robot.turn_left, robot.sit, robot.stop):
+    print(f"{step.__name__}: {step().status}")
+robot.close()
+"""
+
+
+def test_karel_pupper_methods_ask_before_each_plan(robot):
+    lab = robot.terminal("-c", KAREL)
+    assert "On the real robot: STAND -" in lab.expect(ASK, START_S)
+    lab.type("y")
+    assert "stand: SUCCESS" in lab.expect(ASK)
+    assert fresh(robot)["controllers"]["neural_controller"] == "active"
+    lab.type("y")
+    assert "move_forward: SUCCESS" in lab.expect(ASK)
+    lab.type("n")  # TURN_LEFT: not confirmed, so it runs STOP and is not reported done
+    assert "turn_left: FAILURE" in lab.expect(ASK)
+    lab.type("y")
+    shown = lab.expect("stop: SUCCESS")
+    assert "sit: SUCCESS" in shown and ASK not in shown  # a bare STOP is never asked about
+    assert lab.finish() == 0, lab.screen
+    state = fresh(robot)
+    assert state["x_m"] > 0.2 and abs(state["theta_rad"]) < 0.05  # walked, did not turn
+    assert [a["name"] for a in state["recent_animations"]] == [SIT_ANIMATION]
+    assert state["held_command"] in (None, ZERO)
+
+
+def test_karel_pupper_without_a_terminal_refuses_and_nothing_moves(robot):
+    result = subprocess.run([sys.executable, "-c", KAREL], cwd=LAB, env=robot.lab_env,
+                            stdin=subprocess.DEVNULL, capture_output=True, text=True, timeout=START_S)
+    assert result.returncode != 0 and "stand:" not in result.stdout
+    assert result.stderr.splitlines() == [
+        "error: the real robot runs only with a person at the terminal to confirm each plan "
+        "(stdin is not a terminal): run it interactively"]
+    state = fresh(robot)
+    moved_nothing(state)
+    assert state["list_calls"] == 0

@@ -43,3 +43,34 @@ def test_a_stop_or_a_refusal_is_not_asked_about():
     assert quiet.review(turn("STOP")).plan.names == ["STOP"]
     refused = Turn("text", "x", Plan.stop("unsafe"))
     assert quiet.review(refused) is refused
+
+
+def test_karel_pupper_real_asks_before_each_method_and_a_no_runs_stop(clock):
+    from pupper_bt import KarelPupper, MockBackend
+
+    asked = []
+    backend = MockBackend(clock=clock, config=CONFIG, echo=None)
+    answers = iter([True, False])
+    robot = KarelPupper("real", backend=backend, clock=clock, config=CONFIG,
+                        ask=lambda q: asked.append(q.plan.names) or next(answers))
+    assert robot.stand().ok
+    report = robot.move_forward()
+    assert not report.ok and "not confirmed (MOVE_FORWARD)" in report.reason
+    assert robot.stop().ok  # a bare STOP is not asked about
+    assert asked == [["STAND"], ["MOVE_FORWARD"]]
+    assert backend.events == ("stand", "stop", "stop")  # the refused MOVE_FORWARD ran STOP only
+
+
+def test_karel_pupper_real_with_nobody_to_ask_is_refused_before_connecting(clock, monkeypatch):
+    import pytest
+
+    from pupper_bt import InputError, KarelPupper, MockBackend
+    from pupper_bt.supervise import NOT_INTERACTIVE
+
+    monkeypatch.setattr("sys.stdin", io.StringIO("y\n"))  # piped, not a terminal
+    backend = MockBackend(clock=clock, config=CONFIG, echo=None)
+    robot = KarelPupper("real", backend=backend, clock=clock, config=CONFIG)
+    with pytest.raises(InputError, match="stdin is not a terminal") as caught:
+        robot.stand()
+    assert str(caught.value) == NOT_INTERACTIVE
+    assert not backend.events and not robot._connected
