@@ -111,7 +111,9 @@ def run_safely(robot, body):
 
 def supervised(pipeline):
     """On the real robot (``--mode real``): a Supervisor that asks before every plan, or None.
-    A real run nobody can answer is refused before the robot is touched (SystemExit 2)."""
+    A real run nobody can answer is refused before the robot is touched (SystemExit 2); then the
+    robot is reached at once, so a robot nobody can see is said (PupperError) before anyone types
+    or says a command. Call it inside :func:`run_safely`."""
     if getattr(pipeline.robot, "mode", None) != "real":
         return None
     from pupper_bt import NOT_INTERACTIVE, Supervisor
@@ -121,18 +123,19 @@ def supervised(pipeline):
         raise SystemExit(2)
     pipeline.confirm = Supervisor.confirmed  # asked once, by the supervisor
     print(f"pupper-v3: {pipeline.robot.config.robot.profile.layout_note()}", file=sys.stderr)
+    pipeline.robot.connect()
     return Supervisor(config=pipeline.robot.config)
 
 
 def run_loop(pipeline, argv, prompt="Command> ", verbose=False):
     """Plan, show and execute each utterance; the exit code is 1 if any turn failed."""
-    supervisor = supervised(pipeline)
-    if TerminalConfirm.available() and pipeline.confirm is None:
-        # A person is at the terminal: what the grammar could not verify is shown and asked about
-        # once ("I don't know 'possibly' - I understood: SIT. Run SIT? [y/N]", default no).
-        pipeline.confirm = TerminalConfirm()
 
     def body():
+        supervisor = supervised(pipeline)
+        if TerminalConfirm.available() and pipeline.confirm is None:
+            # A person is at the terminal: what the grammar could not verify is shown and asked about
+            # once ("I don't know 'possibly' - I understood: SIT. Run SIT? [y/N]", default no).
+            pipeline.confirm = TerminalConfirm()
         any_failed = False
         for text in utterances(argv, prompt):
             print(f"User command: {text}")

@@ -297,7 +297,8 @@ def test_spoken_commands_drive_the_robot_after_each_yes(robot, spoken):
     state = fresh(robot)
     assert state["theta_rad"] > 0.5  # turned left
     assert [a["name"] for a in state["recent_animations"]] == [SIT_ANIMATION]
-    assert state["held_command"] == ZERO and state["x_m"] > 0.2
+    # SIT's animation took the legs from the walking controller; the last Twist it got was zero.
+    assert state["last_cmd_vel"] == ZERO and state["x_m"] > 0.2
     assert re.search(r"Validated commands: TURN_LEFT, SIT\n", lab.screen)
 
 
@@ -365,3 +366,54 @@ def test_karel_pupper_without_a_terminal_refuses_and_nothing_moves(robot):
     state = fresh(robot)
     moved_nothing(state)
     assert state["list_calls"] == 0
+
+
+def _microphone_playing(folder, speech):
+    """A HOME whose ~/.asoundrc makes ALSA's default capture device read ``speech`` (ALSA's file
+    plugin, raw 16 kHz mono s16 after 0.5 s of silence, padded to 5 s): sounddevice and PortAudio
+    record from the "microphone" for real, and it says what a student would say into it."""
+    pytest.importorskip("sounddevice")
+    if shutil.which("sox") is None:
+        pytest.skip("sox is not installed (the project set-up installs it)")
+    raw = folder / "microphone.raw"
+    subprocess.run(["sox", str(speech), "-r", "16000", "-c", "1", "-b", "16", "-e", "signed-integer",
+                    "-t", "raw", str(raw), "pad", "0.5", "5"], check=True, timeout=60)
+    (folder / ".asoundrc").write_text(
+        'pcm.!default { type asym; playback.pcm "null"; capture.pcm "microphone" }\n'
+        'pcm.microphone { type file; slave.pcm "null"; file "/dev/null"; '
+        f'infile "{raw}"; format "raw" }}\n')
+    return folder
+
+
+def test_record_repeat_on_the_robot_as_the_readme_says(robot, spoken, tmp_path):
+    # The README's command, word for word; only the sound card is a recording.
+    robot.lab_env["HOME"] = str(_microphone_playing(tmp_path, spoken["stand"]))
+    lab = robot.terminal("run_voice_sim_pipeline.py", "--mode", "real", "--record", "4", "--repeat",
+                         "--parser", "rules")
+    asked = lab.expect(ASK, START_S)
+    assert "Transcription: Stand up." in asked and "On the real robot: STAND -" in asked
+    lab.type("y")
+    assert "Validated commands: STAND" in lab.expect("Audio: ", WAIT_S)  # recording again
+    stood = fresh(robot)
+    assert stood["controllers"]["neural_controller"] == "active" and stood["switch_calls"] == 1
+    lab.ctrl_c()  # how --repeat ends
+    lab.expect("interrupted: the robot was stopped", WAIT_S)
+    assert lab.finish() == 130, lab.screen
+    state = fresh(robot)
+    assert state["x_m"] == 0.0 and state["held_command"] in (None, ZERO)
+    assert state["switch_calls"] == 1 and state["animations_started"] == 0
+
+
+def test_no_robot_in_sight_is_said_before_anything_is_asked(tmp_path):
+    from tests.emulator_fixture import emulator_env
+
+    pytest.importorskip("rclpy")
+    env = dict(emulator_env(), PUPPER_BT_HISTORY=str(tmp_path / "history.jsonl"), TERM="dumb")
+    env.pop("PYTHONPATH", None)
+    lab = Terminal("run_sim_llm_pipeline.py", "--mode", "real", "--parser", "rules", env=env)
+    try:
+        shown = lab.expect("error: no Pupper v3 visible on ROS_DOMAIN_ID=", START_S)
+        assert PROMPT not in shown and ASK not in shown  # before the first command is typed
+        assert lab.finish() == 2, lab.screen
+    finally:
+        lab.close()
