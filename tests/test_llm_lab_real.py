@@ -60,6 +60,7 @@ class Terminal:
         self._screen = ""
         self._seen = 0  # how much of the screen expect() has consumed
         self._changed = threading.Condition()
+        self._closed = False  # the script's side of the terminal is gone (it exited)
         threading.Thread(target=self._read, daemon=True).start()
 
     def _read(self) -> None:
@@ -75,8 +76,6 @@ class Terminal:
                     return
                 self._screen += chunk.decode("utf-8", "replace").replace("\r\n", "\n")
                 self._changed.notify_all()
-
-    _closed = False
 
     @property
     def screen(self) -> str:
@@ -183,8 +182,8 @@ def test_typed_commands_drive_the_robot_after_each_yes(robot):
                               timeout_s=WAIT_S)
     assert walked["x_m"] > 0.2 and abs(walked["y_m"]) < 0.05
     # The walking controller was given the profile's forward speed through the mux, then zero.
-    heard = [round(m["vx"], 2) for m in robot.wire("cmd_vel")]
-    assert 0.4 in heard and heard[-1] == 0.0
+    assert 0.4 in [round(m["vx"], 2) for m in robot.wire("cmd_vel")]
+    assert walked["last_cmd_vel"] == ZERO
 
     lab.type("sit down")
     assert "On the real robot: SIT" in lab.expect(ASK)
