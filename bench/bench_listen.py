@@ -44,7 +44,8 @@ from pupper_bt.speech import Transcriber  # noqa: E402
 from pupper_bt.voice import ListenOptions, Listener, WavStreamSource  # noqa: E402
 from pupper_bt.voice.spotter import stop_phrases  # noqa: E402
 
-VOICES = ("en-us", "en-gb", "en-us+f3", "en-gb-scotland", "en-029")
+#: The five voices of bench_speech.py, plus en-gb-x-rp and en-us-nyc (issue 20: the stop words in seven voices).
+VOICES = ("en-us", "en-gb", "en-us+f3", "en-gb-scotland", "en-029", "en-gb-x-rp", "en-us-nyc")
 STOPS = (*stop_phrases(), "Pupper stop")
 PARAGRAPHS = (
     "Yesterday I went to the library to return some books, and on the way back I bought bread.",
@@ -55,6 +56,9 @@ PARAGRAPHS = (
     "He turned the page, read the last chapter slowly, and then sat quietly by the window.",
 )
 RATE = 16000
+COMMAND = "walk forward four steps"
+#: The listener's per-command timings (the plan record's ``voice``), printed as medians.
+TIMING_KEYS = ("endpointed_after_s", "transcribe_s", "plan_s", "ready_after_s", "started_after_s")
 
 
 class TimedBackend(MockBackend):
@@ -123,8 +127,10 @@ def cycles(folder: Path, voices, trials: int, offset: int):
     n = len(parts[0])
     for k in range(trials):
         i = offset + k
-        voice, word = voices[i % len(voices)], STOPS[i % len(STOPS)]
-        walk = speak(folder, "walk forward four steps", voice)
+        # The stop phrase advances once more per round of voices, so every voice meets every phrase
+        # (with as many voices as phrases, i % len(STOPS) would pair each voice with one phrase).
+        voice, word = voices[i % len(voices)], STOPS[(i + i // len(voices)) % len(STOPS)]
+        walk = speak(folder, COMMAND, voice)
         stop = speak(folder, word, voice)
         command_ends.append(n + voiced_end(walk))
         parts += [walk, z(1.0)]
@@ -157,7 +163,13 @@ def measure_cycles(samples, command_ends, stop_ends, labels, transcriber):
     odd = [r["status"] for r in records if r["status"] in ("BUSY", "STALE")]
     odd += ["cancelled before it started" for r in records
             if r["status"] == "IGNORED" and r["reason"].startswith("cancelled")]
-    return stop_lat, motion_lat, missed, preempted, early, len(plans), odd
+    # Where a command's time went, and what it was heard as (a misheard command never moves, so the
+    # stop word after it has nothing to pre-empt: the first thing to look at when a stop is missed).
+    parts = {k: [r["voice"][k] for r in plans if k in (r.get("voice") or {})] for k in TIMING_KEYS}
+    ends_s = [c / RATE for c in command_ends]
+    heard = [r.get("text") or "" for r in records if not (r.get("reason") or "").startswith("cancelled")
+             and any(abs((r.get("voice") or {}).get("speech_end_s", -9.0) - e) < 0.3 for e in ends_s)]
+    return stop_lat, motion_lat, missed, preempted, early, len(plans), odd, parts, heard
 
 
 def main() -> None:
@@ -185,6 +197,7 @@ def bench(args, voices) -> None:
         # 1+2: command -> motion and stop -> stop(), runs x trials cycles (1 s from command to stop
         # word, as before: on a loaded machine the command may still be being decided then)
         stop_lat, motion_lat, missed, preempted, early, plans, odd = [], [], [], 0, 0, 0, []
+        parts, heard = {k: [] for k in TIMING_KEYS}, []
         for r in range(args.runs):
             got = measure_cycles(*cycles(folder, voices, args.trials, r * args.trials), transcriber)
             stop_lat += got[0]
@@ -194,6 +207,9 @@ def bench(args, voices) -> None:
             early += got[4]
             plans += got[5]
             odd += got[6]
+            for k in TIMING_KEYS:
+                parts[k] += got[7][k]
+            heard += got[8]
 
         # 3: false triggers, with and without a wake word
         noise_parts, total = [], 0.0
@@ -233,6 +249,12 @@ def bench(args, voices) -> None:
     counts = ", ".join(f"{k}: {odd.count(k)}" for k in dict.fromkeys(odd)) or "none"
     print(f"- commands decoded early (at the pause): {early}/{plans}; not run (busy, stale, or the stop word came "
           f"before the command was decided): {counts}")
+    print("- where a command's time went (medians of the listener's `voice` timings, s after the end of the "
+          "utterance unless a duration): " + ", ".join(f"{k} {statistics.median(v):.3f}" for k, v in parts.items() if v))
+    want = RuleParser().parse(COMMAND).commands
+    wrong = {h: heard.count(h) for h in heard if RuleParser().parse(h).commands != want}
+    print(f"- commands heard as {COMMAND!r} (the rule parser's plan): {len(heard) - sum(wrong.values())}/{len(heard)}"
+          + (f"; otherwise: {', '.join(f'{h!r} x{n}' for h, n in wrong.items())}" if wrong else ""))
     for wake, (motions, heard_stops, stops, ignored) in false.items():
         print(f"- false triggers over {args.noise_s:.0f} s of ordinary speech ({i} paragraphs) and pink noise, "
               f"{'--wake-word ' + wake if wake else 'no wake word'}: {len(motions)} motions"

@@ -5,6 +5,7 @@
 - :mod:`.endpoint`: where utterances start and end;
 - :mod:`.spotter`: the stop-word fast path (a short-context Whisper decode);
 - :mod:`.runner`: the plan in its own thread;
+- :mod:`.options`: what a listener is told (wake word, push-to-talk, command age);
 - :mod:`.listener`: the loop that ties them together;
 - :mod:`.cli`: ``python -m pupper_bt.run --listen``.
 
@@ -17,7 +18,7 @@ _WHERE = {
     "SpeechStarted": "endpoint",
     "SpotRequest": "endpoint",
     "Utterance": "endpoint",
-    "ListenOptions": "listener",
+    "ListenOptions": "options",
     "Listener": "listener",
     "strip_wake_word": "heard",
     "PlanRunner": "runner",

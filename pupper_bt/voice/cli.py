@@ -68,7 +68,8 @@ def listen(
     """Listen until the stream ends; the records. Raises PupperError (one line) or KeyboardInterrupt."""
     _check(args)
     from ..speech import Transcriber
-    from .listener import ListenOptions, Listener
+    from .listener import Listener
+    from .options import ListenOptions
     from .source import MicrophoneSource, WavStreamSource
 
     config = load_config(args.config)

@@ -49,6 +49,7 @@ class _Job:
     start: int
     final: bool
     transcript: Any = None       # given: planning only
+    speech_s: float | None = None  # voice activity the listener's detector measured in it
 
 
 class Decoder:
@@ -101,9 +102,12 @@ class Decoder:
         with self._lock:
             return self._busy_key == key or any(job.key == key for job in self._jobs)
 
-    def submit(self, key: Any, samples: np.ndarray, start: int, *, final: bool = False) -> None:
-        """Transcribe ``samples`` (and plan them if ``final``), replacing any job still waiting."""
-        self._enqueue(_Job(key, samples, start, final))
+    def submit(self, key: Any, samples: np.ndarray, start: int, *, final: bool = False,
+               speech_s: float | None = None) -> None:
+        """Transcribe ``samples`` (and plan them if ``final``), replacing any job still waiting.
+        ``speech_s``: the voice activity already measured in them (the transcriber's check skips
+        its own pass of the same detector)."""
+        self._enqueue(_Job(key, samples, start, final, speech_s=speech_s))
 
     def submit_plan(self, key: Any, transcript: Any) -> None:
         """Plan an utterance whose transcript came back before it was known to be final."""
@@ -224,7 +228,7 @@ class Decoder:
                 clip = AudioClip(samples=job.samples, source=f"speech at {job.start / 16000:.1f} s",
                                  source_rate_hz=16000, source_channels=1)
                 try:
-                    transcript = self.pipeline.transcriber.transcribe(clip)
+                    transcript = self.pipeline.transcriber.transcribe(clip, speech_s=job.speech_s)
                 except InputError as exc:  # unusable audio: the planner says "didn't catch that"
                     transcript = exc
                 transcribe_s = self.clock.now() - started

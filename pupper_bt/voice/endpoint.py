@@ -52,6 +52,7 @@ class Pause:
     samples: np.ndarray
     start: int
     voiced_end: int
+    speech_s: float = 0.0  # voice activity so far, as Utterance.speech_s
 
 
 @dataclass(frozen=True)
@@ -164,7 +165,7 @@ class Endpointer:
                     and self._voiced_chunks >= self._min_speech_chunks:
                 samples = self._samples()
                 events.append(Pause(samples[: self._last_voiced_end - self._start + self._tail], self._start,
-                                    self._last_voiced_end))
+                                    self._last_voiced_end, self._voiced_chunks * self.chunk / self.rate))
         if self._silent_chunks >= self._end_chunks:
             events.append(self._finish(cut=False))
         elif self._position - self._start >= self._max_samples:

@@ -33,6 +33,7 @@ from ..errors import BackendError, TranscriptionError
 from ..hints import flag_hint
 from ..history import append_record, utterance_record
 from .decoder import Decoder
+from .options import MAX_COMMAND_AGE_S, ListenOptions
 from .endpoint import Endpointer, Pause, SpotRequest, Utterance
 from .runner import PlanRunner
 from .source import AudioSource
@@ -44,30 +45,6 @@ from .heard import Planned, Skip, plan_transcript, strip_wake_word
 __all__ = ["Listener", "ListenOptions", "strip_wake_word", "MAX_COMMAND_AGE_S"]
 
 log = logging.getLogger("pupper_bt")
-
-#: The oldest a spoken command may be when its plan is ready (end of the utterance -> plan ready).
-#: Commands started 0.8 s after speech at idle, 1.4-3.1 s at load 5-7 (issue 20), and a decode took
-#: ~5 s at load 10 on 2 cores; a slow model may answer after 30 s (--llm-timeout). 5 s keeps the
-#: loaded cases and refuses the late answer; the status line says "busy" after 1 s meanwhile.
-#: On a slower machine raise it with --max-command-age.
-MAX_COMMAND_AGE_S = 5.0
-
-
-@dataclass(frozen=True)
-class ListenOptions:
-    """``wake_word``: utterances must start with it (stop words excepted); ``push_to_talk``: an
-    utterance is what is said between two presses of Enter (``toggle()``); ``allow_unverified``:
-    run plans that need confirmation instead of refusing them; ``max_command_age_s``: see
-    :data:`MAX_COMMAND_AGE_S`; ``busy_note_after_s``: after this long deciding a command the status
-    line says so (the person knows they were heard, and that "stop" still works)."""
-
-    wake_word: str | None = None
-    push_to_talk: bool = False
-    allow_unverified: bool = False
-    wake_similarity: float = 0.8
-    max_command_age_s: float = MAX_COMMAND_AGE_S
-    busy_note_after_s: float = 1.0
-
 
 @dataclass
 class _Segment:
@@ -293,7 +270,7 @@ class Listener:
         once the utterance is over, not about half of it. Never queued behind another decode."""
         if self._busy or self.options.push_to_talk or not self.decoder.idle:
             return
-        self.decoder.submit((pause.start, pause.voiced_end), pause.samples, pause.start)
+        self.decoder.submit((pause.start, pause.voiced_end), pause.samples, pause.start, speech_s=pause.speech_s)
 
     def _stop_robot(self) -> None:
         try:
@@ -362,7 +339,9 @@ class Listener:
                 self.decoder.submit_plan(key, early[0])
             else:
                 self.decoder.abandon()  # an early decode of an earlier part of it: not wanted now
-                self.decoder.submit(key, utterance.samples, utterance.start, final=True)
+                # The endpointer's voice activity stands for the speech check; push-to-talk measured none.
+                measured = None if self.options.push_to_talk else utterance.speech_s
+                self.decoder.submit(key, utterance.samples, utterance.start, final=True, speech_s=measured)
         self._transcripts = {}
         self._pending = (key, utterance, timing)
         self._after_chunk()

@@ -261,7 +261,7 @@ def test_the_decoder_keeps_one_waiting_job_and_abandoned_work_never_comes_back()
     heard = []
 
     class SlowTranscriber:  # each transcription takes 1 s of virtual time
-        def transcribe(self, clip):
+        def transcribe(self, clip, *, speech_s=None):
             heard.append(clip.source)
             clock.sleep(1.0)
             return Transcript(text=clip.source, language="en", duration_s=1.0, confidence=0.9, no_speech_prob=0.0)

@@ -14,13 +14,13 @@ from pupper_bt.errors import TranscriptionError
 from pupper_bt.speech import (
     MIN_CONFIDENCE,
     MODEL_ENV,
-    PHRASINGS,
     Transcriber,
     Transcript,
+    command_phrasings,
     resolve_model,
     vocabulary_prompt,
 )
-from tests.conftest import subprocess_env
+from tests.conftest import ROOT, subprocess_env
 
 
 def bundled_dir():
@@ -119,19 +119,38 @@ def test_no_model_installed_says_how_to_install(monkeypatch):
 
 # --- the vocabulary prompt ------------------------------------------------------------------------
 
-def test_prompt_lists_every_allowed_command_phrasing():
-    prompt = vocabulary_prompt(load_config())
-    for command in Command:
-        for phrase in PHRASINGS[command]:
-            assert f"{phrase}." in prompt
-    assert set(PHRASINGS) == set(Command)
+def test_prompt_holds_every_enabled_commands_config_phrases():
+    config = load_config()
+    prompt = vocabulary_prompt(config)
+    for command in config.enabled:
+        for phrase in config.spec(command).phrases:
+            assert f"{phrase[:1].upper()}{phrase[1:]}." in prompt
+    # a spoken name the config's phrases extend is not said twice ("Sit down.", not "Sit. Sit down.")
+    assert "Walk forward." in prompt and "Move forward." in prompt and "Sit." not in prompt
+    assert command_phrasings(config)[Command.SIT] == ("sit down",)
+
+
+def test_a_command_a_config_adds_is_in_the_prompt_and_a_disabled_one_is_not(tmp_path):
+    data = json.loads((ROOT / "pupper_bt" / "commands_config.json").read_text())
+    data["commands"]["LIE_DOWN"] = {"kind": "high_level", "duration_s": 1.0, "timeout_s": 3.0,
+                                    "phrases": ["lie down", "take a nap"]}
+    del data["commands"]["WAVE"]
+    path = tmp_path / "config.json"
+    path.write_text(json.dumps(data))
+    config = load_config(path)
+    prompt = Transcriber(config=config).prompt
+    assert prompt == vocabulary_prompt(config)
+    assert prompt.endswith("Lie down. Take a nap.")  # after the built-ins, in the config's order
+    assert "Wave" not in prompt and "Say hi" not in prompt
+    assert command_phrasings(config)[Command("LIE_DOWN")] == ("lie down", "take a nap")
 
 
 def test_prompt_is_built_from_the_transcribers_config():
     config = load_config()
     prompt = Transcriber(config=config).prompt
     assert prompt == vocabulary_prompt(config)
-    assert prompt.startswith("Stand up. Sit down.") and prompt.endswith("Stop.")
+    assert prompt.startswith("Stand up. Get on your feet. Sit down.") and prompt.endswith("Hold on.")
+    assert "Turn left and sit." in prompt
 
 
 # --- Transcript -----------------------------------------------------------------------------------

@@ -1,0 +1,53 @@
+"""The vocabulary bias: Whisper's "previous text" prompt, built from the commands config.
+
+Whisper continues from a prompt. Giving it the robot's command phrasings ("Stand up. Sit down.
+Move forward. Walk forward. ...") makes the tiny model hear "turn left and sit" instead of "turn
+left and hit", and "walk forward" instead of "work forward" in British voices. Which phrasings:
+the config's, never a list restated here. Each enabled command contributes its spoken name
+("move forward" for MOVE_FORWARD), unless one of its ``phrases`` already starts with it ("sit down"
+for SIT), then its ``phrases``; so a config that adds LIE_DOWN with ``phrases: ["lie down"]`` adds
+"Lie down." to the prompt. ``bench/bench_speech.py`` measures the prompt against none.
+"""
+
+from __future__ import annotations
+
+from .commands import Command, CommandConfig, load_config
+
+__all__ = ["command_phrasings", "vocabulary_prompt", "JOINED_EXAMPLE", "PROMPT_ORDER"]
+
+#: One joined request, so the model expects commands chained with "and" ("turn left and sit", not
+#: "turn left and hit"): the two commands' spoken names, placed after the third command's
+#: phrasings. The tiny model is sensitive to the prompt's layout; this one was the best of those
+#: measured on the lab's examples and on a held-out set of other phrasings (bench/bench_speech.py).
+JOINED_EXAMPLE = ((Command.TURN_LEFT, Command.SIT), Command.TURN_RIGHT)
+#: The built-ins first in this order (postures first measured best, as for the joined example);
+#: commands a config adds follow, in the config's order. A layout, not vocabulary.
+PROMPT_ORDER = (Command.STAND, Command.SIT, Command.MOVE_FORWARD, Command.MOVE_BACKWARD, Command.TURN_LEFT,
+                Command.TURN_RIGHT, Command.WAVE, Command.STOP)
+
+
+def command_phrasings(config: CommandConfig | None = None) -> dict[Command, tuple[str, ...]]:
+    """What people say for each enabled command, lower case: its spoken name unless a phrase of
+    the config extends it, then the config's ``phrases`` (``SIT`` -> ("sit down",))."""
+    config = config if config is not None else load_config()
+    enabled = list(config.enabled)
+    ordered = [c for c in PROMPT_ORDER if c in enabled] + [c for c in enabled if c not in PROMPT_ORDER]
+    out: dict[Command, tuple[str, ...]] = {}
+    for command in ordered:
+        name = command.spoken
+        phrases = [" ".join(p.lower().split()) for p in config.spec(command).phrases]
+        extends = any(p == name or p.startswith(name + " ") for p in phrases)
+        out[command] = tuple(dict.fromkeys(([] if extends else [name]) + phrases))
+    return out
+
+
+def vocabulary_prompt(config: CommandConfig | None = None) -> str:
+    """The decoding prompt, e.g. ``"Stand up. Get on your feet. Sit down. Move forward. ..."``."""
+    (first, second), after = JOINED_EXAMPLE
+    said = command_phrasings(config)
+    phrases: list[str] = []
+    for command, phrasings in said.items():
+        phrases.extend(phrasings)
+        if command is after and first in said and second in said:
+            phrases.append(f"{first.spoken} and {second.spoken}")
+    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in phrases)
