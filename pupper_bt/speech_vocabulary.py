@@ -1,7 +1,7 @@
 """The vocabulary bias: Whisper's "previous text" prompt, built from the commands config.
 
 Whisper continues from a prompt. Giving it the robot's command phrasings ("Stand up. Sit down.
-Move forward. Walk forward. ...") makes the tiny model hear "turn left and sit" instead of "turn
+Move forward. ...") makes the tiny model hear "turn left and sit" instead of "turn
 left and hit", and "walk forward" instead of "work forward" in British voices. Which phrasings:
 the config's, never a list restated here. Each enabled command contributes its spoken name
 ("move forward" for MOVE_FORWARD), unless one of its ``phrases`` already starts with it ("sit down"
@@ -42,12 +42,21 @@ def command_phrasings(config: CommandConfig | None = None) -> dict[Command, tupl
 
 
 def vocabulary_prompt(config: CommandConfig | None = None) -> str:
-    """The decoding prompt, e.g. ``"Stand up. Get on your feet. Sit down. Move forward. ..."``."""
+    """The decoding prompt: one sentence per enabled command (its first phrasing, with the joined
+    example after TURN_RIGHT), then the config's other phrases as one list, e.g. ``"Stand up. Sit
+    down. Move forward. ... Stop. Get on your feet, walk forward, go in reverse, ..., hold on."``
+
+    The other phrases go in one sentence, not one each: a prompt of many short sentences made the
+    tiny model end sentences early ("Walk forward. Four steps.", which plans five steps) and mishear
+    short commands (bench/bench_speech.py; the README's Voice section has the figures)."""
     (first, second), after = JOINED_EXAMPLE
     said = command_phrasings(config)
-    phrases: list[str] = []
+    sentences: list[str] = []
     for command, phrasings in said.items():
-        phrases.extend(phrasings)
+        sentences.append(phrasings[0])
         if command is after and first in said and second in said:
-            phrases.append(f"{first.spoken} and {second.spoken}")
-    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in phrases)
+            sentences.append(f"{first.spoken} and {second.spoken}")
+    others = [p for phrasings in said.values() for p in phrasings[1:]]
+    if others:
+        sentences.append(", ".join(others))
+    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in sentences)
