@@ -42,21 +42,20 @@ def command_phrasings(config: CommandConfig | None = None) -> dict[Command, tupl
 
 
 def vocabulary_prompt(config: CommandConfig | None = None) -> str:
-    """The decoding prompt: one sentence per enabled command (its first phrasing, with the joined
-    example after TURN_RIGHT), then the config's other phrases as one list, e.g. ``"Stand up. Sit
-    down. Move forward. ... Stop. Get on your feet, walk forward, go in reverse, ..., hold on."``
+    """The decoding prompt: every phrasing of every enabled command as a sentence, with the joined
+    example after TURN_RIGHT's (``"Stand up. Get on your feet. Sit down. Move forward. ..."``).
 
-    The other phrases go in one sentence, not one each: a prompt of many short sentences made the
-    tiny model end sentences early ("Walk forward. Four steps.", which plans five steps) and mishear
-    short commands (bench/bench_speech.py; the README's Voice section has the figures)."""
+    Measured on espeak-ng speech of the lab's examples, other phrasings and "walk forward four/two
+    steps" in 7 voices (98 clips, the rule parser judging): this layout 82/98; the config's extra
+    phrases as one comma list after one sentence per command 80/98 (commas then split counts off:
+    "Walk forward, four steps."); one sentence per command without the extra phrases 75/98 ("Say
+    hello" misheard everywhere); the former fixed list, without "walk", 86/98 but "walk" heard as
+    "work" in three British/Caribbean voices, which the parser does not verify."""
     (first, second), after = JOINED_EXAMPLE
     said = command_phrasings(config)
-    sentences: list[str] = []
+    phrases: list[str] = []
     for command, phrasings in said.items():
-        sentences.append(phrasings[0])
+        phrases.extend(phrasings)
         if command is after and first in said and second in said:
-            sentences.append(f"{first.spoken} and {second.spoken}")
-    others = [p for phrasings in said.values() for p in phrasings[1:]]
-    if others:
-        sentences.append(", ".join(others))
-    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in sentences)
+            phrases.append(f"{first.spoken} and {second.spoken}")
+    return " ".join(f"{p[:1].upper()}{p[1:]}." for p in phrases)

@@ -130,7 +130,7 @@ def test_prompt_holds_every_enabled_commands_config_phrases():
         for phrase in config.spec(command).phrases:
             assert f" {words(phrase)} " in f" {words(prompt)} ", phrase
     # a spoken name the config's phrases extend is not said twice ("Sit down.", not "Sit. Sit down.")
-    assert "Move forward." in prompt and "walk forward" in prompt and "Sit." not in prompt
+    assert "Move forward. Walk forward." in prompt and "Sit." not in prompt
     assert command_phrasings(config)[Command.SIT] == ("sit down",)
 
 
@@ -144,8 +144,7 @@ def test_a_command_a_config_adds_is_in_the_prompt_and_a_disabled_one_is_not(tmp_
     config = load_config(path)
     prompt = Transcriber(config=config).prompt
     assert prompt == vocabulary_prompt(config)
-    assert "Stop. Lie down." in prompt            # after the built-ins, in the config's order
-    assert prompt.endswith(", take a nap.")       # its other phrase with the other commands' ones
+    assert prompt.endswith("Hold on. Lie down. Take a nap.")  # after the built-ins, in the config's order
     assert "wave" not in prompt.lower() and "say hi" not in prompt.lower()
     assert command_phrasings(config)[Command("LIE_DOWN")] == ("lie down", "take a nap")
 
@@ -154,8 +153,8 @@ def test_prompt_is_built_from_the_transcribers_config():
     config = load_config()
     prompt = Transcriber(config=config).prompt
     assert prompt == vocabulary_prompt(config)
-    assert prompt.startswith("Stand up. Sit down. Move forward.") and prompt.endswith("hold on.")
-    assert "Turn right. Turn left and sit." in prompt
+    assert prompt.startswith("Stand up. Get on your feet. Sit down.") and prompt.endswith("Hold on.")
+    assert "Pivot right. Turn left and sit." in prompt and "Say hello." in prompt
 
 
 # --- Transcript -----------------------------------------------------------------------------------
