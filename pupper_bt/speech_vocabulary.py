@@ -2,11 +2,11 @@
 
 Whisper continues from a prompt. Giving it the robot's command phrasings ("Stand up. Sit down.
 Move forward. ...") makes the tiny model hear "turn left and sit" instead of "turn
-left and hit", and "walk forward" instead of "work forward" in British voices. Which phrasings:
+left and hit". Which phrasings:
 the config's, never a list restated here. Each enabled command contributes its spoken name
 ("move forward" for MOVE_FORWARD), unless one of its ``phrases`` already starts with it ("sit down"
-for SIT), then its ``phrases``; so a config that adds LIE_DOWN with ``phrases: ["lie down"]`` adds
-"Lie down." to the prompt. ``bench/bench_speech.py`` measures the prompt against none.
+for SIT), then its ``phrases`` (not a motion's: see :func:`command_phrasings`); so a config that
+adds LIE_DOWN with ``phrases: ["lie down"]`` adds "Lie down." to the prompt. ``bench/bench_speech.py`` measures the prompt against none.
 """
 
 from __future__ import annotations
@@ -27,15 +27,18 @@ PROMPT_ORDER = (Command.STAND, Command.SIT, Command.MOVE_FORWARD, Command.MOVE_B
 
 
 def command_phrasings(config: CommandConfig | None = None) -> dict[Command, tuple[str, ...]]:
-    """What people say for each enabled command, lower case: its spoken name unless a phrase of
-    the config extends it, then the config's ``phrases`` (``SIT`` -> ("sit down",))."""
+    """What the prompt says for each enabled command, lower case: its spoken name unless a phrase
+    of the config extends it, then the config's ``phrases`` (``SIT`` -> ("sit down",)); a motion
+    (``kind: "motion"``) says only its spoken name: motions take counts, and with a motion's other
+    phrase as a sentence of the prompt ("Walk forward.") tiny.en cut the count off ("walk forward
+    four steps" heard as "Walk forward. Four steps.", which plans five steps) in 6 of 7 voices."""
     config = config if config is not None else load_config()
     enabled = list(config.enabled)
     ordered = [c for c in PROMPT_ORDER if c in enabled] + [c for c in enabled if c not in PROMPT_ORDER]
     out: dict[Command, tuple[str, ...]] = {}
     for command in ordered:
-        name = command.spoken
-        phrases = [" ".join(p.lower().split()) for p in config.spec(command).phrases]
+        name, spec = command.spoken, config.spec(command)
+        phrases = [] if spec.kind == "motion" else [" ".join(p.lower().split()) for p in spec.phrases]
         extends = any(p == name or p.startswith(name + " ") for p in phrases)
         out[command] = tuple(dict.fromkeys(([] if extends else [name]) + phrases))
     return out
@@ -46,11 +49,11 @@ def vocabulary_prompt(config: CommandConfig | None = None) -> str:
     example after TURN_RIGHT's (``"Stand up. Get on your feet. Sit down. Move forward. ..."``).
 
     Measured on espeak-ng speech of the lab's examples, other phrasings and "walk forward four/two
-    steps" in 7 voices (98 clips, the rule parser judging): this layout 82/98; the config's extra
-    phrases as one comma list after one sentence per command 80/98 (commas then split counts off:
-    "Walk forward, four steps."); one sentence per command without the extra phrases 75/98 ("Say
-    hello" misheard everywhere); the former fixed list, without "walk", 86/98 but "walk" heard as
-    "work" in three British/Caribbean voices, which the parser does not verify."""
+    steps" in 7 voices (98 clips, the rule parser judging): with the motions' phrases too 82/98
+    (counts cut off, see :func:`command_phrasings`); the config's other phrases as one comma list
+    80/98 ("Walk forward, four steps."); one sentence per command without them 75/98 ("Say hello"
+    misheard in most voices); the former fixed list 86/98. The price of leaving "walk forward" out:
+    tiny.en hears "walk" as "work" in en-gb, en-029 and en-gb-x-rp, which the parser refuses."""
     (first, second), after = JOINED_EXAMPLE
     said = command_phrasings(config)
     phrases: list[str] = []

@@ -128,9 +128,10 @@ def test_prompt_holds_every_enabled_commands_config_phrases():
     prompt = vocabulary_prompt(config)
     for command in config.enabled:
         for phrase in config.spec(command).phrases:
-            assert f" {words(phrase)} " in f" {words(prompt)} ", phrase
+            said = f" {words(phrase)} " in f" {words(prompt)} "
+            assert said is (config.spec(command).kind != "motion"), phrase  # a motion: its name only
     # a spoken name the config's phrases extend is not said twice ("Sit down.", not "Sit. Sit down.")
-    assert "Move forward. Walk forward." in prompt and "Sit." not in prompt
+    assert "Move forward. Move backward." in prompt and "Sit." not in prompt
     assert command_phrasings(config)[Command.SIT] == ("sit down",)
 
 
@@ -154,7 +155,7 @@ def test_prompt_is_built_from_the_transcribers_config():
     prompt = Transcriber(config=config).prompt
     assert prompt == vocabulary_prompt(config)
     assert prompt.startswith("Stand up. Get on your feet. Sit down.") and prompt.endswith("Hold on.")
-    assert "Pivot right. Turn left and sit." in prompt and "Say hello." in prompt
+    assert "Turn right. Turn left and sit." in prompt and "Say hello." in prompt
 
 
 # --- Transcript -----------------------------------------------------------------------------------
