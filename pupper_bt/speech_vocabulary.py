@@ -49,10 +49,11 @@ def vocabulary_prompt(config: CommandConfig | None = None) -> str:
     example after TURN_RIGHT's (``"Stand up. Get on your feet. Sit down. Move forward. ..."``).
 
     Measured on espeak-ng speech of the lab's examples, other phrasings and "walk forward four/two
-    steps" in 7 voices (98 clips, the rule parser judging): with the motions' phrases too 82/98
+    steps" in 7 voices (98 clips, the rule parser judging): this layout 86/98, every lab example
+    right, as the former fixed list (86/98); with the motions' phrases too 82/98
     (counts cut off, see :func:`command_phrasings`); the config's other phrases as one comma list
     80/98 ("Walk forward, four steps."); one sentence per command without them 75/98 ("Say hello"
-    misheard in most voices); the former fixed list 86/98. The price of leaving "walk forward" out:
+    misheard in most voices). The price of leaving "walk forward" out:
     tiny.en hears "walk" as "work" in en-gb, en-029 and en-gb-x-rp, which the parser refuses."""
     (first, second), after = JOINED_EXAMPLE
     said = command_phrasings(config)
