@@ -109,7 +109,7 @@ def test_arithmetic_on_a_count_is_never_verified_motion(rules, text):
 @pytest.mark.parametrize("text,names", [
     ("walk forward 3 steps", ["MOVE_FORWARD"] * 3), ("turn left 1,000 times", ["STOP"]),
     ("sit - then wave", ["SIT", "WAVE"]), ("turn turn left", ["TURN_LEFT"]),
-    ("walk forward, 3 steps", ["MOVE_FORWARD"] * 4), ("wave twice. Twice.", ["WAVE"] * 4),
+    ("walk forward, 3 steps", ["STOP"]),  # how far, or 1 + 3? (grammar_plan: bare steps) ("wave twice. Twice.", ["WAVE"] * 4),
     ("turn left twice twice", ["TURN_LEFT"] * 4),  # two counts multiply, as "3 times twice"
     ("walk forward two steps twice", ["MOVE_FORWARD"] * 4), ("1. sit 2. wave", ["SIT", "WAVE"]),
     ("walk forward 2 steps, turn left twice", ["MOVE_FORWARD"] * 2 + ["TURN_LEFT"] * 2),

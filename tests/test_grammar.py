@@ -363,3 +363,25 @@ def test_an_address_is_adjective_noun_at_the_ends_only():
                  "my buddy, walk forward"):
         r = PARSER.parse(text)
         assert not (r.verified and r.names != ["STOP"]), (text, r.names)
+
+
+@pytest.mark.parametrize("text", ["Walk back. Three steps.", "walk forward, four steps",
+                                  "Walk forward. Four steps.", "turn left. two steps."])
+def test_bare_steps_after_an_uncounted_motion_are_asked_about(text):
+    """How far that motion goes, or more steps forward? Both readers once added them (back one,
+    then three *forward*); tiny.en writes "walk forward four steps" exactly so."""
+    from pupper_bt.parsers import make_parser
+
+    r = make_parser("rules").parse(text)
+    assert not r.verified and r.names == ["STOP"], (text, r.names)
+
+
+@pytest.mark.parametrize("text,names", [("walk forward four steps", ["MOVE_FORWARD"] * 4),
+                                        ("walk forward. two steps back",
+                                         ["MOVE_FORWARD"] + ["MOVE_BACKWARD"] * 2),
+                                        ("sit. two steps.", ["SIT", "MOVE_FORWARD", "MOVE_FORWARD"])])
+def test_steps_that_say_their_own_way_still_read(text, names):
+    from pupper_bt.parsers import make_parser
+
+    r = make_parser("rules").parse(text)
+    assert r.verified and r.names == names, (text, r.names)

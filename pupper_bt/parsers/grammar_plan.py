@@ -184,7 +184,7 @@ def plan_of(emissions, *, limit: int = 1_000_000) -> GrammarPlan:
             if count == 0:
                 flags["negated"] = True  # "wave zero times" asks for nothing
                 continue
-            if _second_count(clauses, position):
+            if _second_count(clauses, position) or _bare_steps_after_motion(clauses, position):
                 flags["ambiguous"] = True
             step = _Step(once, mult=min(count, limit), repeat=lead)
             lead, undone = 1, None
@@ -289,6 +289,21 @@ def _second_count(clauses: list[_Clause], position: int) -> bool:
     before = clauses[position - 1]
     emphasis = clause.kind == "count" and before.count() == clause.count()
     return before.has("count") and not before.has("neg") and not emphasis
+
+
+def _bare_steps_after_motion(clauses: list[_Clause], position: int) -> bool:
+    """Steps with no direction after a motion, behind only a comma or a sentence mark ("Walk back.
+    Three steps.", "walk forward, four steps"): how far that motion goes, or more steps, and
+    which way? Both readers added them as steps forward (back one, then three forward). Speech
+    recognisers put exactly this full stop into "walk forward four steps". The derivation keeps
+    no "then" here, so "walk forward, then three steps" is asked about too."""
+    clause = clauses[position]
+    if not position or clause.kind != "steps" or clause.has("commands"):
+        return False
+    if not clause.joins or any(j not in _SENTENCE and j != "comma" for j in clause.joins):
+        return False
+    before = clauses[position - 1]  # a counted one is _second_count's ("walk forward 2, 3 steps")
+    return before.kind in ("motion", "steps", "turn", "direction") and not before.has("count")
 
 
 def _own_sentence(clauses: list[_Clause], position: int) -> bool:
