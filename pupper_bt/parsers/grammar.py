@@ -37,16 +37,16 @@ from importlib import resources
 from pathlib import Path
 from typing import Mapping, Union
 
+from .grammar_base import NUMBER_LIST, default_grammar_key, number_value
+
 __all__ = ["FORMAT", "Grammar", "GrammarError", "Word", "Seq", "Alt", "Opt", "Ref", "Slot",
            "NUMBER_LIST", "BODY_RULE", "UTTERANCE_RULES", "load_grammar", "default_grammar",
-           "default_grammar_key",
+           "default_grammar_key", "number_value",
            "parse_template", "words_of"]
 
 FORMAT = "pupper_bt.grammar/1"
-NUMBER_LIST = "number"  # the built-in list: a token of digits, its value the number
 UTTERANCE_RULES = ("start", "clause", "join", "end")
 BODY_RULE = "body"  # inside <clause>: any intent's template
-_MAX_NUMBER_DIGITS = 7
 
 
 class GrammarError(ValueError):
@@ -360,15 +360,6 @@ def nullable(node: Node, rules: Mapping[str, Node]) -> bool:
     return nullable(rules[node.name], rules)
 
 
-def default_grammar_key() -> tuple[bytes, ...]:
-    """What the packaged grammar is derived from: the file's bytes and this module's source (the
-    key of its entry in the user's cache, and part of the key of what is compiled from it)."""
-    from ..cache import source_bytes
-
-    return ((resources.files("pupper_bt") / "data" / "grammar.yaml").read_bytes(),
-            source_bytes(__file__))
-
-
 @functools.lru_cache(maxsize=1)
 def default_grammar() -> Grammar:
     """The packaged grammar, read once per process, and read from the user's cache
@@ -376,10 +367,3 @@ def default_grammar() -> Grammar:
     from ..cache import cached
 
     return cached("grammar", key=default_grammar_key(), build=load_grammar)
-
-
-def number_value(token: str) -> int | None:
-    """A digits token as a number for the built-in ``{number}`` list (None if not one)."""
-    if token.isdigit() and token.isascii() and len(token) <= _MAX_NUMBER_DIGITS:
-        return int(token)
-    return None

@@ -20,8 +20,12 @@ from __future__ import annotations
 import threading
 from dataclasses import dataclass
 
-from .grammar import (BODY_RULE, NUMBER_LIST, Alt, Grammar, Node, Opt, Ref, Seq, Slot, Word,
-                      number_value)
+from typing import TYPE_CHECKING
+
+from .grammar_base import NUMBER_LIST, number_value
+
+if TYPE_CHECKING:
+    from .grammar import Grammar, Node, Slot
 
 __all__ = ["Automaton", "Match", "compile_grammar", "MAX_PATHS", "CLAUSE"]
 
@@ -80,6 +84,10 @@ class _Builder:
 
     def build(self, node: Node, start: int) -> int:
         """Add ``node`` from ``start``; return its end state."""
+        # Here, not at the top: a start whose automaton comes from the user's cache never builds
+        # one, and so never imports the template classes (see grammar_base.py).
+        from .grammar import Alt, Opt, Ref, Seq, Slot, Word
+
         if isinstance(node, _Mark):
             end = self.new()
             self.epsilon(start, end, (("kind", node.kind),))
@@ -134,6 +142,8 @@ class Automaton:
     computed once, on first use."""
 
     def __init__(self, grammar: Grammar):
+        from .grammar import BODY_RULE, Alt, Ref, Seq
+
         # <body> (used by <clause>) is any intent's template, marked by the intent's name.
         rules = dict(grammar.rules)
         for kind, nodes in grammar.intents.items():

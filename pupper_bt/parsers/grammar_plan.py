@@ -42,7 +42,7 @@ from math import prod
 from ..cache import cached, source_bytes
 from . import grammar_match
 from . import vocabulary as V
-from .grammar import default_grammar, default_grammar_key
+from .grammar_base import default_grammar_key
 from .grammar_match import Automaton, compile_grammar
 
 __all__ = ["GrammarPlan", "plan_of", "COMMAND_INTENTS", "Derived", "GrammarReader", "grammar_reader",
@@ -368,6 +368,8 @@ def grammar_reader(configured: tuple[tuple[str, str], ...] = ()) -> GrammarReade
               if e.kind == V.UNSUPPORTED and " ".join(p) not in phrases}
 
     def build() -> tuple[Automaton, frozenset[str]]:
+        from .grammar import default_grammar
+
         grammar = default_grammar().with_lists({"configured": phrases, "trick": tricks})
         return compile_grammar(grammar), grammar.words()
 

@@ -353,7 +353,7 @@ def cache_key() -> tuple[bytes | str, ...]:
     derived from the vocabulary (the speller's word sets) key on it too."""
     from ..cache import source_bytes
     from . import word_sets
-    from .grammar import default_grammar_key
+    from .grammar_base import default_grammar_key
 
     return (*default_grammar_key(), source_bytes(__file__, word_sets.__file__),
             repr(sorted(COMMAND_NAMES)))
