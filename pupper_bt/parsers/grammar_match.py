@@ -17,9 +17,9 @@ there, so that every such token is named.
 
 from __future__ import annotations
 
+import pickle
 import threading
 from dataclasses import dataclass
-
 from typing import TYPE_CHECKING
 
 from .grammar_base import NUMBER_LIST, number_value
@@ -32,6 +32,10 @@ __all__ = ["Automaton", "Match", "compile_grammar", "MAX_PATHS", "CLAUSE"]
 CLAUSE = "clause"  # the emission that starts each clause (its slots follow, "kind" among them)
 MAX_PATHS = 512  # live (state, emissions) pairs: more means a pathological input; fail closed
 _NUMBER = "#number"  # the edge label of the built-in {number} list
+# A cached automaton keeps its states in blocks of this many, each unpickled when a match first
+# reaches one: a command visits a few hundred of the ~14,000 states, and unpickling them all
+# was the largest single cost of a warm CLI start (bench/bench_startup.py).
+_BLOCK_STATES = 32
 
 
 class _NumberValue:
@@ -164,17 +168,53 @@ class Automaton:
         self._entries: dict[int, tuple[tuple[dict, tuple[Emission, ...], Cost], ...]] = {}
         self._steps: dict[tuple[int, str], tuple[tuple[int, tuple[Emission, ...], Cost], ...]] = {}
         self._finals: dict[int, tuple[tuple[tuple[Emission, ...], Cost], ...]] = {}
+        self._blocks: list[bytes | None] = []  # states not unpickled yet (see _BLOCK_STATES)
         self._lock = threading.Lock()
 
     def __getstate__(self) -> dict:
-        """The compiled states only (pupper_bt.cache): the steps are worked out again on use."""
-        state = dict(self.__dict__, _entries={}, _steps={}, _finals={})
+        """The compiled states only (pupper_bt.cache), each block of them pickled apart so that a
+        loaded automaton unpickles only the blocks a match reaches; the steps are worked out
+        again on use."""
+        for block in range(len(self._blocks)):
+            self._unpickle(block)
+        state = dict(self.__dict__, _entries={}, _steps={}, _finals={}, _eps=None, _tok=None)
         del state["_lock"]
+        state["_blocks"] = [
+            pickle.dumps((self._eps[i:i + _BLOCK_STATES], self._tok[i:i + _BLOCK_STATES]),
+                         protocol=pickle.HIGHEST_PROTOCOL)
+            for i in range(0, self.states, _BLOCK_STATES)]
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+        self._eps, self._tok = [None] * self.states, [None] * self.states
         self._lock = threading.Lock()
+
+    def _unpickle(self, block: int) -> None:
+        with self._lock:
+            data = self._blocks[block]
+            if data is not None:
+                eps, tok = pickle.loads(data)
+                start = block * _BLOCK_STATES
+                # The token edges first: a reader that sees a state's epsilon edges set finds its
+                # token edges set too (each is checked apart, and an unset one waits here).
+                self._tok[start:start + len(tok)] = tok
+                self._eps[start:start + len(eps)] = eps
+                self._blocks[block] = None
+
+    def _epsilons(self, state: int) -> list[tuple[int, tuple[Emission, ...]]]:
+        edges = self._eps[state]
+        if edges is None:
+            self._unpickle(state // _BLOCK_STATES)
+            edges = self._eps[state]
+        return edges
+
+    def _tokens(self, state: int) -> dict[str, list[tuple[int, tuple[Emission, ...]]]]:
+        edges = self._tok[state]
+        if edges is None:
+            self._unpickle(state // _BLOCK_STATES)
+            edges = self._tok[state]
+        return edges
 
     # -- running --------------------------------------------------------------------------------
     def _closure(self, state: int) -> list[tuple[int, tuple[Emission, ...]]]:
@@ -187,7 +227,7 @@ class Automaton:
                 continue
             seen.add((s, emits))
             found.append((s, emits))
-            for nxt, more in self._eps[s]:
+            for nxt, more in self._epsilons(s):
                 if nxt not in path:
                     stack.append((nxt, emits + more, path | {nxt}))
         return found
@@ -200,7 +240,7 @@ class Automaton:
             found: list[tuple[dict, tuple[Emission, ...], Cost]] = []
             finals: list[tuple[tuple[Emission, ...], Cost]] = []
             for s, emits in self._closure(state):
-                tokens = self._tok[s]
+                tokens = self._tokens(s)
                 if s == self.final:
                     finals.append((emits, _cost(emits)))
                 if tokens:
