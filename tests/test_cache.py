@@ -149,3 +149,27 @@ def test_the_cli_answer_is_the_same_with_and_without_the_cache(tmp_path):
 
     cold = run(str(tmp_path / "c"))
     assert run(str(tmp_path / "c")) == cold == run("off")
+
+
+def test_a_cached_automaton_reads_only_the_states_a_match_reaches_and_matches_the_same():
+    """The automaton is pickled in blocks of states (grammar_match._BLOCK_STATES); a loaded one
+    unpickles a block when a match first reaches it, and pickles whole again."""
+    import pickle
+
+    from pupper_bt.parsers.grammar import default_grammar
+    from pupper_bt.parsers.grammar_match import compile_grammar
+
+    built = compile_grammar(default_grammar())
+    loaded = pickle.loads(pickle.dumps(built))
+    assert all(block is not None for block in loaded._blocks)
+    texts = ["turn left and sit", "walk forward 3 steps then wave", "sit, then 2 times turn right",
+             "never mind", "do a backflip", "turn left and sit banana"]
+    for text in texts:
+        assert loaded.match(text.split()) == built.match(text.split())
+    left = sum(block is not None for block in loaded._blocks)
+    assert 0 < left < len(loaded._blocks)  # some blocks were read, most were never needed
+    again = pickle.loads(pickle.dumps(loaded))  # a partly read automaton pickles all its states
+    assert again._eps == [None] * built.states
+    assert [again.match(t.split()) for t in texts] == [built.match(t.split()) for t in texts]
+    assert [again._epsilons(s) for s in range(built.states)] == built._eps
+    assert [again._tokens(s) for s in range(built.states)] == built._tok
