@@ -35,7 +35,7 @@ _NUMBER = "#number"  # the edge label of the built-in {number} list
 # A cached automaton keeps its states in blocks of this many, each unpickled when a match first
 # reaches one: a command visits a few hundred of the ~14,000 states, and unpickling them all
 # was the largest single cost of a warm CLI start (bench/bench_startup.py).
-_BLOCK_STATES = 32
+_BLOCK_STATES = 16
 
 
 class _NumberValue:
