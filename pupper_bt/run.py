@@ -23,7 +23,9 @@ from typing import Any
 
 # Importing the CLI's modules makes tens of thousands of objects that live as long as the
 # process: the cycle collector would walk them again and again on the way, a tenth of a start
-# (bench/bench_startup.py). It is off for the imports only, and back on whatever they raise.
+# (bench/bench_startup.py). It is off for the imports only, and back on whatever they raise; what
+# they made is then frozen (gc.freeze), out of the collector's generations: else its first
+# collections after the imports walk all of it twice on the way to the oldest (20-40 ms).
 _COLLECTING = gc.isenabled()
 gc.disable()
 try:
@@ -43,6 +45,7 @@ try:
     from .supervise import Supervisor, check_real_run, real_robot_only
     from .terminal import EscapingFormatter, error_line, printable
 finally:
+    gc.freeze()  # what the imports made lives as long as the process: no collection walks it
     if _COLLECTING:
         gc.enable()
 
