@@ -144,14 +144,18 @@ def cycles(folder: Path, voices, trials: int, offset: int):
 
 def measure_cycles(samples, command_ends, stop_ends, labels, transcriber):
     records, backend, source, _ = run(samples, transcriber)
-    stop_lat, motion_lat, missed = [], [], []
+    stop_lat, motion_lat, missed, moved = [], [], [], [0, 0]  # moved: cycles that moved, then stopped
     for i, (c_end, s_end) in enumerate(zip(command_ends, stop_ends)):
         c_time, s_time = source.time_of(c_end), source.time_of(s_end)
         nxt = source.time_of(command_ends[i + 1]) if i + 1 < len(command_ends) else float("inf")
-        first = next((t for t, cmd in backend.starts if c_time <= t < s_time), None)
+        # a refused command runs its [STOP] plan: that is no motion
+        first = next((t for t, cmd in backend.starts if c_time <= t < s_time and cmd != "STOP"), None)
         if first is not None:
             motion_lat.append(first - c_time)
         stopped = next((t for t in backend.stops if s_time - 0.5 <= t < nxt), None)
+        if first is not None:
+            moved[0] += 1
+            moved[1] += stopped is not None
         if stopped is None:
             missed.append(labels[i])
         else:  # a stop word while the command is still being decided stops the robot too
@@ -169,7 +173,7 @@ def measure_cycles(samples, command_ends, stop_ends, labels, transcriber):
     ends_s = [c / RATE for c in command_ends]
     heard = [r.get("text") or "" for r in records if not (r.get("reason") or "").startswith("cancelled")
              and any(abs((r.get("voice") or {}).get("speech_end_s", -9.0) - e) < 0.3 for e in ends_s)]
-    return stop_lat, motion_lat, missed, preempted, early, len(plans), odd, parts, heard
+    return stop_lat, motion_lat, missed, preempted, early, len(plans), odd, parts, heard, moved
 
 
 def main() -> None:
@@ -197,7 +201,7 @@ def bench(args, voices) -> None:
         # 1+2: command -> motion and stop -> stop(), runs x trials cycles (1 s from command to stop
         # word, as before: on a loaded machine the command may still be being decided then)
         stop_lat, motion_lat, missed, preempted, early, plans, odd = [], [], [], 0, 0, 0, []
-        parts, heard = {k: [] for k in TIMING_KEYS}, []
+        parts, heard, moved = {k: [] for k in TIMING_KEYS}, [], [0, 0]
         for r in range(args.runs):
             got = measure_cycles(*cycles(folder, voices, args.trials, r * args.trials), transcriber)
             stop_lat += got[0]
@@ -210,6 +214,7 @@ def bench(args, voices) -> None:
             for k in TIMING_KEYS:
                 parts[k] += got[7][k]
             heard += got[8]
+            moved = [moved[0] + got[9][0], moved[1] + got[9][1]]
 
         # 3: false triggers, with and without a wake word
         noise_parts, total = [], 0.0
@@ -246,6 +251,9 @@ def bench(args, voices) -> None:
     print()
     print(f"- plans pre-empted by voice: {preempted}/{n} ({100 * preempted / n:.0f}%); "
           f"missed: {', '.join(missed) or 'none'}")
+    # A misheard command never moves, so its stop word has nothing to pre-empt: the stop path itself
+    # is judged on the cycles whose command did move the robot.
+    print(f"- of the cycles whose command moved the robot: stopped by the spoken stop {moved[1]}/{moved[0]}")
     counts = ", ".join(f"{k}: {odd.count(k)}" for k in dict.fromkeys(odd)) or "none"
     print(f"- commands decoded early (at the pause): {early}/{plans}; not run (busy, stale, or the stop word came "
           f"before the command was decided): {counts}")
