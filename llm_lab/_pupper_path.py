@@ -20,6 +20,9 @@ INSTALL_HINT = "run `python -m pip install -r requirements.txt` in llm_lab/ (see
 
 try:
     import pupper_bt as _pupper_bt
+    # The package imports its names on first use: touch the ones every lab script needs, so a
+    # package the environment lacks (py_trees, pydantic) is this one line, not a later traceback.
+    _pupper_bt.KarelPupper, _pupper_bt.load_config, _pupper_bt.SafetyGuard
 except ModuleNotFoundError as _exc:
     _missing = _exc.name or str(_exc)
     print(f"error: the lab needs the Python package {_missing!r}, which this environment lacks: "

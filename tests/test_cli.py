@@ -175,6 +175,6 @@ def test_signal_mid_motion_stops_the_robot(signum):
             break
     proc.send_signal(signum)
     rest, err = proc.communicate(timeout=30)
-    assert proc.returncode == 130
+    assert proc.returncode == 130, err[-2000:]
     assert "[MOCK PUPPER] stop" in rest
     assert "interrupted" in err and "Traceback" not in err

@@ -92,6 +92,12 @@ def _lazy_names(package: str) -> dict[str, str]:
                 if isinstance(key, ast.Constant) and isinstance(value, ast.Constant) and \
                         isinstance(value.value, str) and _module_path(f"{package}.{value.value}"):
                     found[key.value] = f"{package}.{value.value}"
+                # pupper_bt's own table is the other way round: {"module": ("Name", ...)}
+                elif isinstance(key, ast.Constant) and isinstance(value, ast.Tuple) and \
+                        isinstance(key.value, str) and _module_path(f"{package}.{key.value}"):
+                    for name in value.elts:
+                        if isinstance(name, ast.Constant) and isinstance(name.value, str):
+                            found[name.value] = f"{package}.{key.value}"
     return found
 
 
@@ -105,6 +111,8 @@ def _imports(path: Path) -> frozenset[Path]:
         names: list[str] = []
         if isinstance(node, ast.Import):
             names = [alias.name for alias in node.names]
+            # `import pupper_bt` and then `pupper_bt.Transcriber`: any lazy name may be used
+            names += [m for alias in node.names for m in _lazy_names(alias.name).values()]
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = package.split(".")

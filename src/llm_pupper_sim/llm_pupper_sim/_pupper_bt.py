@@ -24,9 +24,14 @@ def _candidates():
         yield workspace / ".venv" / "bin" / "python"
 
 
+# pupper_bt imports its dependencies on first use: the config (pydantic) and rclpy show that the
+# nodes can run with this Python, not only that the package is on its path.
+_IMPORTS = "import pupper_bt.ros2.launch, pupper_bt.commands, rclpy"
+
+
 def _has_pupper_bt(python):
     try:
-        return subprocess.run([str(python), "-c", "import pupper_bt.ros2.launch"],
+        return subprocess.run([str(python), "-c", _IMPORTS],
                               capture_output=True, timeout=60).returncode == 0
     except (OSError, subprocess.SubprocessError):
         return False
@@ -36,6 +41,8 @@ def run(*, sim, marker, prog, module_args):
     """Run the node(s) with pupper_bt, here or re-executed in a Python that has it."""
     try:
         from pupper_bt.ros2.launch import run_nodes
+        import pupper_bt.commands  # noqa: F401  (see _IMPORTS)
+        import rclpy  # noqa: F401
     except ImportError as exc:
         here = Path(sys.executable).absolute()
         for python in _candidates():
